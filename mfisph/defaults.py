@@ -1,0 +1,125 @@
+"""Every numerical choice the paper leaves open, defaulted in one place.
+
+Pu et al. (2016) give the scheme (eq 3-15) but not the kernel, the smoothing length, the
+free-surface threshold, the wall layout, the time-step rule or the linear solver. Each of
+those is a field of :class:`Numerics` below, with its default and the reason for it. A scene
+may override any field under its ``numerics:`` key (unknown keys are errors); the resolved
+set is written into the attributes of every output file.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, fields
+
+
+@dataclass(frozen=True)
+class Numerics:
+    """Resolved numerical parameters of one run (SI units).
+
+    Attributes
+    ----------
+    kernel : str
+        Smoothing kernel, a key of :data:`mfisph.kernels.KERNELS`. Default ``"wendland_c2"``
+        (2-D quintic Wendland): no pairing instability and a positive Fourier transform,
+        which the density-invariant source needs on a square lattice.
+    h_over_dx : float
+        Smoothing length h in units of the particle spacing; the support radius is 2h.
+        Default 1.3 (20 neighbours on the starting lattice).
+    cfl : float
+        Advective time-step factor: dt <= cfl * h / max|u|. Default 0.2 (issue 4 sweeps it).
+    visc_factor : float
+        Viscous limit dt <= visc_factor * h^2 / max(nu + nu_t). Default 0.125.
+    force_factor : float
+        Body-force limit dt <= force_factor * sqrt(h / |g|). Default 0.25.
+    dt_max : float
+        Hard cap on the step, s. Default 0.01.
+    dt_min : float
+        A step shorter than this means the run has collapsed: it stops with an error. 1e-7 s.
+    free_surface_threshold : float
+        A particle is on the free surface (P = 0, paper 4.2) when its number density falls
+        below this fraction of the full-support lattice value. Default 0.9: on the starting
+        lattice it flags the top row only (0.60) and leaves the second (0.97) in the PPE.
+    interface_tolerance : float
+        Paper 4.3: a fluid particle is an interface particle when its Shepard-normalised
+        eq-10 density differs from its own rest density by more than this fraction of the
+        smallest density gap between the scene's fluids. Default 0.1.
+    ppe_solver : str
+        ``"amg"`` (pyamg smoothed aggregation preconditioning BiCGSTAB) or ``"direct"``
+        (SuperLU). Default ``"amg"``.
+    ppe_rtol : float
+        Relative residual the iterative PPE solve must reach. Default 1e-8.
+    ppe_maxiter : int
+        Iteration cap; not reaching ``ppe_rtol`` stops the run with an error. Default 200.
+    wall_layers : int
+        Layers of solid particles (1 wall + dummies); 0 means ceil(2h/dx), enough to give
+        every near-wall fluid particle a full kernel support. Default 0.
+    wall_pressure : str
+        How dummy particles get pressure: ``"hydrostatic"`` (their wall parent's pressure
+        plus rho_w g . (r_d - r_w), the discrete Neumann condition) or ``"mirror"`` (the
+        parent's pressure, Shao & Lo 2003). Default ``"hydrostatic"``.
+    pressure_gradient : str
+        ``"volume_symmetric"``: (1/rho_a) sum V_b (P_a + P_b) grad W (Colagrossi & Landrini
+        2003; equals eq 11 for one fluid but has no spurious force at a density jump) or
+        ``"difference"``: (1/rho_a) sum V_b (P_b - P_a) grad W. Default
+        ``"volume_symmetric"``.
+    ppe_source : str
+        Right-hand side of the PPE: ``"density"`` (the paper's eq 7), ``"divergence"``
+        (div u*/dt) or ``"mixed"`` (divergence plus ``density_relaxation`` times the
+        compressive part of eq 7). Default ``"mixed"``; see :meth:`Model.ppe_source`.
+    density_relaxation : float
+        Weight gamma of the density-invariant term in the mixed source. Default 0.1.
+    shifting : float
+        Particle-shifting coefficient A of Lind et al. (2012), dr = -A h |u| dt grad C;
+        0 switches it off (the paper has none). Default 0.0.
+    c_i : float
+        Yoshizawa constant for the SPS turbulent kinetic energy K = C_I dx^2 |S|^2 in eq 14
+        (SPHysics value, the code the paper cites). Default 0.0066.
+    neighbour_skin : float
+        Extra search radius, in units of dx, so one neighbour list serves both the start
+        and predicted positions of a step. Default 0.3.
+    max_speed : float
+        A particle faster than this (m/s) means the run has diverged. Default 20.
+    """
+
+    kernel: str = "wendland_c2"
+    h_over_dx: float = 1.3
+    cfl: float = 0.2
+    visc_factor: float = 0.125
+    force_factor: float = 0.25
+    dt_max: float = 0.01
+    dt_min: float = 1e-7
+    free_surface_threshold: float = 0.9
+    interface_tolerance: float = 0.1
+    ppe_solver: str = "amg"
+    ppe_rtol: float = 1e-8
+    ppe_maxiter: int = 200
+    wall_layers: int = 0
+    wall_pressure: str = "neumann"
+    pressure_gradient: str = "corrected"
+    ppe_source: str = "density"
+    density_relaxation: float = 0.1
+    shifting: float = 0.0
+    c_i: float = 0.0066
+    neighbour_skin: float = 0.3
+    max_speed: float = 20.0
+
+    def replace(self, **changes) -> Numerics:
+        """Return a copy with ``changes`` applied (unknown names raise ``TypeError``)."""
+        return dataclasses.replace(self, **changes)
+
+    def as_attrs(self, prefix: str = "numerics_") -> dict:
+        """The resolved parameters as flat NetCDF global attributes."""
+        return {prefix + f.name: getattr(self, f.name) for f in fields(self)}
+
+
+CHOICES = {
+    "kernel": ("wendland_c2", "cubic_spline"),
+    "ppe_solver": ("amg", "direct"),
+    "ppe_source": ("mixed", "density", "divergence"),
+    "wall_pressure": ("neumann", "hydrostatic", "mirror"),
+    "pressure_gradient": ("corrected", "volume_symmetric", "difference"),
+}
+
+NU_WATER = 1.0e-6
+"""Laminar kinematic viscosity of water, m^2/s (used to normalise nu_t, paper Fig 4)."""

@@ -1,0 +1,162 @@
+"""Fill a scene with particles: fluid lattices in the blocks, wall + dummy layers in the walls.
+
+Everything sits on one square lattice of spacing dx with nodes at ((i + 1/2) dx, (j + 1/2) dx),
+so a wall face on a multiple of dx lies exactly dx/2 from the first fluid row and dx/2 from the
+first wall row, and every particle starts a lattice distance from its neighbours. Sloped walls
+become lattice staircases (roughness dx); this is a documented choice, not an accident.
+
+Solid particles are the lattice nodes inside the walls within ``layers * dx`` of a fluid-side
+node; those within 1.5 dx are *wall* particles (they carry pressure, paper 4.1), the rest are
+*dummy* particles that complete the kernel support and take their pressure from their nearest
+wall particle (their ``parent``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from .pressure import KIND_DUMMY, KIND_FLUID, KIND_WALL
+
+_EPS = 1e-9
+
+
+def _segments(shape):
+    v = shape.array()
+    return v[:-1], v[1:]
+
+
+def points_in_shape(points: np.ndarray, shape, strict: bool = False) -> np.ndarray:
+    """Which points lie inside the closed polygon ``shape``.
+
+    strict=False counts points on the boundary (within 1e-9 of the scale) as inside; this is
+    how a block [0, 0.25] filled at dx = 0.02 gets its centre at 0.25, as the paper's counts
+    imply (650 fluid particles at dx = 0.02). strict=True counts them as outside.
+    """
+    pts = np.asarray(points, dtype=float).reshape(-1, 2)
+    a, b = _segments(shape)
+    px, py = pts[:, 0:1], pts[:, 1:2]
+    ax, ay, bx, by = a[:, 0], a[:, 1], b[:, 0], b[:, 1]
+    crosses = ((ay > py) != (by > py)) & (
+        px < (bx - ax) * (py - ay) / np.where(by != ay, by - ay, 1.0) + ax)
+    inside = (np.count_nonzero(crosses, axis=1) % 2) == 1
+    ex, ey = bx - ax, by - ay
+    L2 = ex * ex + ey * ey
+    t = np.clip(((px - ax) * ex + (py - ay) * ey) / np.where(L2 > 0, L2, 1.0), 0.0, 1.0)
+    d2 = (px - ax - t * ex) ** 2 + (py - ay - t * ey) ** 2
+    scale = max(1.0, float(np.abs(shape.array()).max()))
+    on_edge = d2.min(axis=1) <= (_EPS * scale) ** 2
+    return (inside & ~on_edge) if strict else (inside | on_edge)
+
+
+def lattice(xmin, ymin, xmax, ymax, dx):
+    """Lattice nodes ((i + 1/2) dx, (j + 1/2) dx) covering the box, as an (n, 2) array."""
+    i0 = math.floor(xmin / dx - 0.5) - 1
+    i1 = math.ceil(xmax / dx - 0.5) + 1
+    j0 = math.floor(ymin / dx - 0.5) - 1
+    j1 = math.ceil(ymax / dx - 0.5) + 1
+    xs = (np.arange(i0, i1 + 1) + 0.5) * dx
+    ys = (np.arange(j0, j1 + 1) + 0.5) * dx
+    X, Y = np.meshgrid(xs, ys)
+    return np.column_stack([X.ravel(), Y.ravel()])
+
+
+def lattice_in_shape(shape, dx, strict=False):
+    x0, y0, x1, y1 = shape.bounds()
+    pts = lattice(x0, y0, x1, y1, dx)
+    return pts[points_in_shape(pts, shape, strict=strict)]
+
+
+@dataclass
+class Particles:
+    """Struct of arrays for all particles, fluid first, then wall, then dummy.
+
+    Units: m, m/s, Pa, kg/m^3, m^2/s. ``fluid`` is -1 for solid particles; ``parent`` is the
+    wall particle a dummy copies its pressure from (-1 otherwise).
+    """
+
+    x: np.ndarray
+    y: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+    p: np.ndarray
+    rho: np.ndarray
+    rho0: np.ndarray
+    nu: np.ndarray
+    vol: np.ndarray
+    kind: np.ndarray
+    fluid: np.ndarray
+    parent: np.ndarray
+    nfluid: int
+    nwall: int
+    ndummy: int
+
+    @property
+    def n(self) -> int:
+        return self.x.shape[0]
+
+
+def build_particles(scene, dx: float, layers: int) -> Particles:
+    """Particles for ``scene`` at spacing ``dx`` (m) with ``layers`` rows of solid particles."""
+    fluid_pts, fluid_id = [], []
+    taken = np.zeros((0, 2))
+    for blk in scene.blocks:
+        pts = lattice_in_shape(blk.shape, dx)
+        if len(taken):
+            # a node on the edge shared by two blocks goes to the first block
+            d, _ = cKDTree(taken).query(pts, distance_upper_bound=0.25 * dx)
+            pts = pts[~np.isfinite(d)]
+        fluid_pts.append(pts)
+        fluid_id.append(np.full(len(pts), blk.fluid, dtype=np.int32))
+        taken = np.vstack([taken, pts])
+    fpts = np.vstack(fluid_pts) if fluid_pts else np.zeros((0, 2))
+    fid = np.concatenate(fluid_id)
+
+    xs = [b for s in scene.walls for b in s.bounds()]
+    box = (min(xs[0::4]), min(xs[1::4]), max(xs[2::4]), max(xs[3::4]))
+    nodes = lattice(*box, dx)
+    inbox = ((nodes[:, 0] > box[0]) & (nodes[:, 0] < box[2])
+             & (nodes[:, 1] > box[1]) & (nodes[:, 1] < box[3]))
+    nodes = nodes[inbox]
+    solid = np.zeros(len(nodes), dtype=bool)
+    for w in scene.walls:
+        solid |= points_in_shape(nodes, w, strict=True)
+    open_nodes = nodes[~solid]
+    snodes = nodes[solid]
+    if len(open_nodes) == 0:
+        raise ValueError("the walls fill the whole tank")
+    dist, _ = cKDTree(open_nodes).query(snodes)
+    keep = dist <= layers * dx + 1e-6 * dx
+    snodes, dist = snodes[keep], dist[keep]
+    is_wall = dist <= 1.5 * dx + 1e-6 * dx
+    wpts, dpts = snodes[is_wall], snodes[~is_wall]
+    parent = np.full(len(fpts) + len(wpts) + len(dpts), -1, dtype=np.int64)
+    if len(dpts):
+        _, near = cKDTree(wpts).query(dpts)
+        parent[len(fpts) + len(wpts):] = len(fpts) + near
+
+    allp = np.vstack([fpts, wpts, dpts])
+    n = len(allp)
+    nf, nw, nd = len(fpts), len(wpts), len(dpts)
+    kind = np.concatenate([np.full(nf, KIND_FLUID), np.full(nw, KIND_WALL),
+                           np.full(nd, KIND_DUMMY)]).astype(np.int8)
+    fluid = np.concatenate([fid, np.full(nw + nd, -1, dtype=np.int32)])
+    dens = np.array([f.density for f in scene.fluids])
+    visc = np.array([f.viscosity for f in scene.fluids])
+    rho0 = np.where(fluid >= 0, dens[np.maximum(fluid, 0)], dens.min())
+    nu = np.where(fluid >= 0, visc[np.maximum(fluid, 0)], 0.0)
+    return Particles(
+        x=allp[:, 0].copy(), y=allp[:, 1].copy(), u=np.zeros(n), v=np.zeros(n), p=np.zeros(n),
+        rho=rho0.copy(), rho0=rho0.astype(float), nu=nu.astype(float),
+        vol=np.full(n, dx * dx), kind=kind, fluid=fluid, parent=parent,
+        nfluid=nf, nwall=nw, ndummy=nd)
+
+
+def solid_layers(numerics, dx) -> int:
+    """Rows of solid particles: the scene's choice, or enough to cover the support 2h."""
+    if numerics.wall_layers > 0:
+        return int(numerics.wall_layers)
+    return int(math.ceil(2.0 * numerics.h_over_dx - 1e-9))

@@ -1,0 +1,326 @@
+"""The two-step ISPH time step (paper eq 3-9) as a short list of named operations.
+
+    predict      u* = u + (g + visc + SPS) dt,  r* = r + u* dt          (eq 4-5, 13-15)
+    densities    n* at r*, free-surface and wall densities              (eq 10, 4.2)
+    pressure     solve the unified PPE at r*                            (eq 7, 12, 4.1)
+    correct      u(t+dt) = u* - grad P / rho dt                         (eq 8, 11)
+    move         r(t+dt) = r + (u + u(t+dt)) / 2 dt                     (eq 9)
+
+:class:`Model` is built once from a scene; the scene decides which terms exist (turbulence,
+interface detection, free-surface detection) so the step itself has no scattered switches.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit, prange
+
+from .defaults import Numerics
+from .geometry import Particles, build_particles, solid_layers
+from .kernels import KERNELS, kernel_w
+from .neighbours import find_neighbours
+from .operators import (
+    corrected_pressure_acceleration,
+    fluid_solid_density,
+    gradient_correction,
+    number_density,
+    pair_geometry,
+    pressure_acceleration,
+    shepard_fluid_density,
+    velocity_divergence,
+    viscous_acceleration,
+)
+from .pressure import KIND_DUMMY, KIND_FLUID, PressureSolver, assemble
+from .surfaces import interface_flags
+from .turbulence import make_closure
+
+PHASES = ("neighbours", "prediction", "ppe_assembly", "ppe_solve", "correction")
+
+
+class Divergence(RuntimeError):
+    """The run has gone unstable; the message names the simulated time, step and cause."""
+
+
+@dataclass
+class StepInfo:
+    dt: float
+    limit: str
+    ppe_iterations: int
+    ppe_residual: float
+
+
+@dataclass
+class Diagnostics:
+    """Per-particle fields of the latest step that the output may want (fluid particles)."""
+
+    nu_t: np.ndarray | None = None
+    density: np.ndarray | None = None
+    surface: np.ndarray | None = None
+    interface: np.ndarray | None = None
+
+
+@njit(cache=True, parallel=True)
+def _dummy_pressure(p, kind, parent, p_offset):
+    for i in prange(p.shape[0]):
+        if kind[i] == KIND_DUMMY:
+            p[i] = p[parent[i]] + p_offset[i]
+
+
+@njit(cache=True, parallel=True)
+def _dummy_offsets(x, y, kind, parent, rho, ax, ay, out):
+    """P_d - P_w = rho_w (r_d - r_w) . a_w for each dummy d with wall parent w, Pa."""
+    for i in prange(x.shape[0]):
+        if kind[i] == KIND_DUMMY:
+            q = parent[i]
+            out[i] = rho[q] * (ax[q] * (x[i] - x[q]) + ay[q] * (y[i] - y[q]))
+        else:
+            out[i] = 0.0
+
+
+@dataclass
+class Model:
+    """Everything fixed for a run: particles, parameters, the chosen closure and solver."""
+
+    scene: object
+    dx: float
+    numerics: Numerics
+    particles: Particles
+    h: float
+    n0: float
+    closure: object
+    solver: PressureSolver
+    gravity: tuple
+    track_interfaces: bool
+    detect_surface: bool
+    timers: dict = field(default_factory=lambda: dict.fromkeys(PHASES, 0.0))
+
+    @classmethod
+    def from_scene(cls, scene) -> Model:
+        num = scene.numerics
+        dx = scene.dx
+        ps = build_particles(scene, dx, solid_layers(num, dx))
+        h = num.h_over_dx * dx
+        code = KERNELS[num.kernel]
+        # Full-support number density of the square lattice: the rest state n0 of eq 7.
+        rng = int(math.ceil(2 * num.h_over_dx)) + 1
+        n0 = 0.0
+        for i in range(-rng, rng + 1):
+            for j in range(-rng, rng + 1):
+                n0 += kernel_w(math.hypot(i * dx, j * dx), h, code)
+        closure = make_closure(scene.turbulence_model, scene.cs, num.c_i, dx)
+        solver = PressureSolver(num.ppe_solver, num.ppe_rtol, num.ppe_maxiter)
+        return cls(scene=scene, dx=dx, numerics=num, particles=ps, h=h, n0=n0,
+                   closure=closure, solver=solver, gravity=tuple(scene.gravity),
+                   track_interfaces=len(scene.fluids) > 1, detect_surface=scene.free_surface)
+
+    # -- the step -------------------------------------------------------------------------
+
+    def time_step(self, t_left: float) -> tuple[float, str]:
+        """dt from the advective, viscous and body-force limits; returns (dt, binding limit)."""
+        ps, num, h = self.particles, self.numerics, self.h
+        nf = ps.nfluid
+        umax = float(np.sqrt((ps.u[:nf] ** 2 + ps.v[:nf] ** 2).max())) if nf else 0.0
+        nu_max = float(ps.nu[:nf].max()) if nf else 0.0
+        if self._nu_t is not None and len(self._nu_t):
+            nu_max += float(self._nu_t.max())
+        g = math.hypot(*self.gravity)
+        limits = {"dt_max": num.dt_max}
+        if umax > 0:
+            limits["cfl"] = num.cfl * h / umax
+        if nu_max > 0:
+            limits["viscous"] = num.visc_factor * h * h / nu_max
+        if g > 0:
+            limits["force"] = num.force_factor * math.sqrt(h / g)
+        name = min(limits, key=limits.get)
+        dt = limits[name]
+        if t_left < dt * (1 + 1e-9):
+            return t_left, "output"
+        if t_left < 2 * dt:  # two even steps rather than one full and one sliver
+            return 0.5 * t_left, "output"
+        return dt, name
+
+    _nu_t = None
+
+    def step(self, dt: float) -> tuple[StepInfo, Diagnostics]:
+        ps, num = self.particles, self.numerics
+        nf = ps.nfluid
+        code = KERNELS[num.kernel]
+        radius = 2.0 * self.h
+        tm = self.timers
+        gx, gy = self.gravity
+
+        # predict (eq 4-5): gravity, laminar viscosity (eq 13), SPS stress (eq 14-15) at r_t
+        t0 = time.perf_counter()
+        nb = find_neighbours(ps.x, ps.y, radius)
+        geom = pair_geometry(ps.x, ps.y, *nb, self.h, code)
+        t1 = time.perf_counter()
+        tm["neighbours"] += t1 - t0
+        ax, ay = viscous_acceleration(*nb, *geom[:2], geom[3], ps.vol, ps.rho, ps.nu,
+                                      ps.u, ps.v, nf)
+        diag = Diagnostics()
+        if self.closure.active:
+            tx, ty, nu_t = self.closure.acceleration(ps, nb, geom)
+            ax += tx
+            ay += ty
+            diag.nu_t = nu_t
+            self._nu_t = nu_t
+        u0 = ps.u[:nf].copy()
+        v0 = ps.v[:nf].copy()
+        x0 = ps.x[:nf].copy()
+        y0 = ps.y[:nf].copy()
+        ps.u[:nf] = u0 + (ax + gx) * dt
+        ps.v[:nf] = v0 + (ay + gy) * dt
+        ps.x[:nf] = x0 + ps.u[:nf] * dt
+        ps.y[:nf] = y0 + ps.v[:nf] * dt
+        t2 = time.perf_counter()
+        tm["prediction"] += t2 - t1
+
+        # densities at r*
+        nb = find_neighbours(ps.x, ps.y, radius)
+        geom = pair_geometry(ps.x, ps.y, *nb, self.h, code)
+        w0 = kernel_w(0.0, self.h, code)
+        t3 = time.perf_counter()
+        tm["neighbours"] += t3 - t2
+        n_star = number_density(*nb, geom[2], w0)
+        is_fluid = ps.kind == KIND_FLUID
+        mixed = shepard_fluid_density(*nb, geom[2], w0, ps.rho0, is_fluid, ps.rho0.min())
+        ps.rho[nf:] = mixed[nf:]  # wall density = the adjacent fluid's (Shepard average)
+        if self.detect_surface:
+            n_fl, n_so = fluid_solid_density(*nb, geom[2], w0, is_fluid)
+            fill = n_fl / np.maximum(self.n0 - n_so, 1e-3 * self.n0)
+            surface = fill < num.free_surface_threshold
+            surface[ps.kind == KIND_DUMMY] = False
+        else:
+            surface = np.zeros(ps.n, dtype=bool)
+            surface[int(np.argmax(np.where(is_fluid, ps.y, -np.inf)))] = True  # pin the level
+        unknown = (~surface) & (ps.kind != KIND_DUMMY)
+        row_particle = np.flatnonzero(unknown).astype(np.int64)
+        row_of = np.full(ps.n, -1, dtype=np.int64)
+        row_of[row_particle] = np.arange(row_particle.shape[0])
+        p_offset, uw, vw = self.wall_state(nb, geom, w0, is_fluid, dt)
+        source = self.ppe_source(nb, geom, n_star, dt, uw, vw)
+        rows, cols, vals, rhs = assemble(*nb, geom[3], ps.vol, ps.rho, ps.kind, ps.parent,
+                                         p_offset, row_of, source, row_particle.shape[0],
+                                         row_particle)
+        t4 = time.perf_counter()
+        tm["ppe_assembly"] += t4 - t3
+
+        # pressure (eq 7, 12): fluid and wall unknowns, P = 0 on the free surface
+        sol = self.solver.solve(rows, cols, vals, rhs)
+        ps.p[:] = 0.0
+        ps.p[row_particle] = sol.p
+        _dummy_pressure(ps.p, ps.kind, ps.parent, p_offset)
+        t5 = time.perf_counter()
+        tm["ppe_solve"] += t5 - t4
+
+        # correct (eq 8, 11) at r*, then move with the central scheme (eq 9)
+        if num.pressure_gradient == "corrected":
+            dry = surface.copy()
+            dry[:nf] = False
+            dummy = ps.kind == KIND_DUMMY
+            dry[dummy] = surface[ps.parent[dummy]]
+            lmat = gradient_correction(*nb, *geom[:2], geom[3], ps.vol, nf, dry)
+            pax, pay = corrected_pressure_acceleration(*nb, *geom[:2], geom[3], ps.vol, ps.rho,
+                                                       ps.p, nf, dry, *lmat)
+        else:
+            pax, pay = pressure_acceleration(*nb, *geom[:2], geom[3], ps.vol, ps.rho, ps.p, nf,
+                                             num.pressure_gradient == "volume_symmetric")
+        ps.u[:nf] += pax * dt
+        ps.v[:nf] += pay * dt
+        ps.x[:nf] = x0 + 0.5 * (u0 + ps.u[:nf]) * dt
+        ps.y[:nf] = y0 + 0.5 * (v0 + ps.v[:nf]) * dt
+        diag.density = ps.rho0[:nf] * n_star[:nf] / self.n0
+        if self.track_interfaces:
+            diag.interface = interface_flags(mixed[:nf], ps.rho0[:nf],
+                                             [f.density for f in self.scene.fluids],
+                                             num.interface_tolerance)
+        diag.surface = surface[:nf]
+        tm["correction"] += time.perf_counter() - t5
+        return StepInfo(dt, "", sol.iterations, sol.residual), diag
+
+    def wall_state(self, nb, geom, w0, is_fluid, dt):
+        """Dummy-pressure offsets and the solid velocities the PPE source sees.
+
+        ``neumann`` (default): the fluid's predicted acceleration a* = u*/dt is extrapolated
+        onto each wall particle (Shepard average) and its dummies get
+        P_d = P_w + rho_w (r_d - r_w) . a*_w, the discrete form of dP/dn = rho u*.n / dt that
+        makes the corrected normal velocity vanish (an ISPH form of Adami et al. 2012); at
+        rest a* = g and this is hydrostatic. The source then sees the extrapolated u* on the
+        solids, so the wall is not counted twice. ``hydrostatic``: a* = g. ``mirror``:
+        P_d = P_w and solids at rest (Shao & Lo 2003).
+        """
+        ps, num = self.particles, self.numerics
+        gx, gy = self.gravity
+        p_offset = np.zeros(ps.n)
+        uw = np.zeros(ps.n)
+        vw = np.zeros(ps.n)
+        if num.wall_pressure == "mirror":
+            return p_offset, uw, vw
+        if num.wall_pressure == "neumann":
+            off, nbr = nb
+            uw = shepard_fluid_density(off, nbr, geom[2], w0, ps.u, is_fluid, 0.0)
+            vw = shepard_fluid_density(off, nbr, geom[2], w0, ps.v, is_fluid, 0.0)
+            dummy = ps.kind == KIND_DUMMY
+            uw[dummy] = uw[ps.parent[dummy]]
+            vw[dummy] = vw[ps.parent[dummy]]
+            ax, ay = uw / dt, vw / dt
+        else:
+            ax, ay = np.full(ps.n, gx), np.full(ps.n, gy)
+        _dummy_offsets(ps.x, ps.y, ps.kind, ps.parent, ps.rho, ax, ay, p_offset)
+        nf = ps.nfluid
+        uw[:nf] = ps.u[:nf]
+        vw[:nf] = ps.v[:nf]
+        if num.wall_pressure == "hydrostatic":
+            uw[nf:] = 0.0
+            vw[nf:] = 0.0
+        return p_offset, uw, vw
+
+    def ppe_source(self, nb, geom, n_star, dt, uw, vw):
+        """Right-hand side of eq 7, 1/s^2, for every particle.
+
+        ``density``: the paper's (n0 - n*)/(n0 dt^2). ``divergence``: div u*/dt (Cummins &
+        Rudman 1999). ``mixed`` (default): div u*/dt + gamma (n0 - n*)/(n0 dt^2) with the
+        density term kept only where the particle is compressed, so the truncated support
+        next to the free surface (n = 0.995 n0 on the second row) does not read as suction.
+        """
+        kind = self.numerics.ppe_source
+        ps = self.particles
+        dens = (self.n0 - n_star) / (self.n0 * dt * dt)
+        if kind == "density":
+            return dens
+        if self.numerics.wall_pressure == "mirror":
+            uw, vw = ps.u.copy(), ps.v.copy()
+            uw[ps.nfluid:] = 0.0
+            vw[ps.nfluid:] = 0.0
+        div = velocity_divergence(*nb, *geom[:2], geom[3], ps.vol, uw, vw) / dt
+        if kind == "divergence":
+            return div
+        return div + self.numerics.density_relaxation * np.minimum(dens, 0.0)
+
+    def check(self, t: float, step: int) -> None:
+        """Stop with :class:`Divergence` on NaN, escaped or runaway particles."""
+        ps = self.particles
+        nf = ps.nfluid
+        for name, arr in (("x", ps.x), ("y", ps.y), ("u", ps.u), ("v", ps.v), ("p", ps.p)):
+            if not np.all(np.isfinite(arr[:nf])):
+                raise Divergence(f"t = {t:.4f} s, step {step}: non-finite {name}")
+        xmin, ymin, xmax, ymax = self.bounds
+        out = ((ps.x[:nf] < xmin) | (ps.x[:nf] > xmax) | (ps.y[:nf] < ymin)
+               | (ps.y[:nf] > ymax))
+        if out.any():
+            i = int(np.flatnonzero(out)[0])
+            raise Divergence(f"t = {t:.4f} s, step {step}: {int(out.sum())} particle(s) left "
+                             f"the tank (particle {i} at ({ps.x[i]:.3f}, {ps.y[i]:.3f}) m)")
+        speed = float(np.sqrt(ps.u[:nf] ** 2 + ps.v[:nf] ** 2).max()) if nf else 0.0
+        if speed > self.numerics.max_speed:
+            raise Divergence(f"t = {t:.4f} s, step {step}: speed {speed:.3g} m/s exceeds "
+                             f"max_speed = {self.numerics.max_speed} m/s")
+
+    @property
+    def bounds(self):
+        xs = [b for s in self.scene.walls for b in s.bounds()]
+        return min(xs[0::4]), min(xs[1::4]), max(xs[2::4]), max(xs[3::4])

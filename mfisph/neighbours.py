@@ -1,0 +1,111 @@
+"""Cell-linked-list neighbour search (Numba), returning a CSR neighbour list.
+
+``offsets[i]:offsets[i+1]`` indexes ``nbr`` for the neighbours j != i of particle i with
+|r_i - r_j| < radius. The order is fixed by the particle indices (cells are visited in a fixed
+order and particles are sorted stably), so every per-particle sum that loops over it gives
+bitwise-identical results for any number of threads.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+
+@njit(cache=True)
+def _cell_index(x, y, xmin, ymin, size, ncx, ncy):
+    n = x.shape[0]
+    cell = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        cx = int((x[i] - xmin) / size)
+        cy = int((y[i] - ymin) / size)
+        cx = min(max(cx, 0), ncx - 1)
+        cy = min(max(cy, 0), ncy - 1)
+        cell[i] = cy * ncx + cx
+    return cell
+
+
+@njit(cache=True, parallel=True)
+def _count(x, y, radius2, cell, order, start, ncx, ncy):
+    n = x.shape[0]
+    count = np.zeros(n, dtype=np.int64)
+    for i in prange(n):
+        c = cell[i]
+        cx = c % ncx
+        cy = c // ncx
+        k = 0
+        for dy in range(-1, 2):
+            yy = cy + dy
+            if yy < 0 or yy >= ncy:
+                continue
+            for dx in range(-1, 2):
+                xx = cx + dx
+                if xx < 0 or xx >= ncx:
+                    continue
+                cc = yy * ncx + xx
+                for s in range(start[cc], start[cc + 1]):
+                    j = order[s]
+                    if j == i:
+                        continue
+                    rx = x[i] - x[j]
+                    ry = y[i] - y[j]
+                    if rx * rx + ry * ry < radius2:
+                        k += 1
+        count[i] = k
+    return count
+
+
+@njit(cache=True, parallel=True)
+def _fill(x, y, radius2, cell, order, start, ncx, ncy, offsets, nbr):
+    n = x.shape[0]
+    for i in prange(n):
+        c = cell[i]
+        cx = c % ncx
+        cy = c // ncx
+        k = offsets[i]
+        for dy in range(-1, 2):
+            yy = cy + dy
+            if yy < 0 or yy >= ncy:
+                continue
+            for dx in range(-1, 2):
+                xx = cx + dx
+                if xx < 0 or xx >= ncx:
+                    continue
+                cc = yy * ncx + xx
+                for s in range(start[cc], start[cc + 1]):
+                    j = order[s]
+                    if j == i:
+                        continue
+                    rx = x[i] - x[j]
+                    ry = y[i] - y[j]
+                    if rx * rx + ry * ry < radius2:
+                        nbr[k] = j
+                        k += 1
+
+
+def find_neighbours(x: np.ndarray, y: np.ndarray, radius: float):
+    """All pairs closer than ``radius`` (m), as CSR arrays ``(offsets, nbr)``.
+
+    Cells have the size of ``radius``, so each particle scans its own and the 8 adjacent
+    cells. Particles outside the initial bounding box are clamped into border cells, which
+    keeps the search correct (only slower) for escaped particles.
+    """
+    x = np.ascontiguousarray(x, dtype=np.float64)
+    y = np.ascontiguousarray(y, dtype=np.float64)
+    n = x.shape[0]
+    if n == 0:
+        return np.zeros(1, np.int64), np.zeros(0, np.int64)
+    xmin, ymin = float(x.min()), float(y.min())
+    ncx = max(1, int((float(x.max()) - xmin) / radius) + 1)
+    ncy = max(1, int((float(y.max()) - ymin) / radius) + 1)
+    cell = _cell_index(x, y, xmin, ymin, radius, ncx, ncy)
+    order = np.argsort(cell, kind="stable")
+    start = np.zeros(ncx * ncy + 1, dtype=np.int64)
+    np.cumsum(np.bincount(cell, minlength=ncx * ncy), out=start[1:])
+    r2 = radius * radius
+    count = _count(x, y, r2, cell, order, start, ncx, ncy)
+    offsets = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(count, out=offsets[1:])
+    nbr = np.empty(offsets[-1], dtype=np.int64)
+    _fill(x, y, r2, cell, order, start, ncx, ncy, offsets, nbr)
+    return offsets, nbr

@@ -1,0 +1,137 @@
+"""The unified pressure Poisson equation (paper eq 7 with the eq-12 Laplacian) and its solve.
+
+One equation for every fluid and for the wall particles (paper 4.1):
+
+    div(grad P / rho)_a = (n0 - n*_a) / (n0 dt^2)
+
+with the eq-12 Laplacian sum_b V_b 4/(rho_a + rho_b) (P_a - P_b) F_ab. This is eq 12 with the
+neighbour mass m_b = rho_b V_b replaced by the pair mean (rho_a + rho_b)/2 V_b: identical for
+one fluid, and symmetric in a and b at an interface. The source uses the number density n
+(Hu & Adams 2006) instead of the mass sum of eq 10, whose smearing across an interface would
+read as compression and make spurious interface pressure.
+
+Free-surface particles (paper 4.2) are Dirichlet rows with P = 0. Dummy particles behind the
+wall are not unknowns: their pressure is their wall parent's plus a hydrostatic offset
+``p_offset`` (the discrete Neumann condition dP/dn = rho g.n), which enters as a column of the
+parent and a constant on the right-hand side.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pyamg
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from numba import njit, prange
+
+KIND_FLUID, KIND_WALL, KIND_DUMMY = 0, 1, 2
+
+
+class PressureSolveError(RuntimeError):
+    """The PPE solve did not converge; carries the residual and iteration count."""
+
+    def __init__(self, message, residual=np.nan, iterations=-1):
+        super().__init__(message)
+        self.residual = residual
+        self.iterations = iterations
+
+
+@njit(cache=True, parallel=True)
+def assemble(offsets, nbr, dwr, vol, rho, kind, parent, p_offset, row_of, source, nrows,
+             row_particle):
+    """COO triplets and right-hand side of the PPE for the unknown particles.
+
+    ``source`` is the right-hand side of eq 7, div(grad P / rho) = source (1/s^2), per
+    particle. Returns (rows, cols, vals, rhs). Sign convention: the matrix is the negative
+    Laplacian, so it has a positive diagonal and compression gives a positive pressure.
+    """
+    nnz_row = np.empty(nrows + 1, dtype=np.int64)
+    nnz_row[0] = 0
+    for r in range(nrows):
+        a = row_particle[r]
+        nnz_row[r + 1] = nnz_row[r] + (offsets[a + 1] - offsets[a]) + 1
+    total = nnz_row[nrows]
+    rows = np.empty(total, dtype=np.int64)
+    cols = np.empty(total, dtype=np.int64)
+    vals = np.empty(total)
+    rhs = np.empty(nrows)
+    for r in prange(nrows):
+        a = row_particle[r]
+        diag = 0.0
+        bsum = -source[a]
+        pos = nnz_row[r]
+        for k in range(offsets[a], offsets[a + 1]):
+            b = nbr[k]
+            c = -vol[b] * 4.0 / (rho[a] + rho[b]) * dwr[k]
+            diag += c
+            if kind[b] == KIND_DUMMY:
+                q = parent[b]
+                bsum += c * p_offset[b]
+                target = row_of[q]
+            else:
+                target = row_of[b]
+            rows[pos] = r
+            if target >= 0:
+                cols[pos] = target
+                vals[pos] = -c
+            else:
+                cols[pos] = r
+                vals[pos] = 0.0
+            pos += 1
+        rows[pos] = r
+        cols[pos] = r
+        vals[pos] = diag
+        rhs[r] = bsum
+    return rows, cols, vals, rhs
+
+
+@dataclass
+class PPESolution:
+    p: np.ndarray
+    iterations: int
+    residual: float
+
+
+class PressureSolver:
+    """Solve A p = b for the PPE with the method named in :class:`~mfisph.defaults.Numerics`.
+
+    ``amg``: pyamg smoothed aggregation as the preconditioner of BiCGSTAB (the dummy mapping
+    makes A slightly non-symmetric, so plain CG is not safe). ``direct``: SuperLU.
+    """
+
+    def __init__(self, method: str = "amg", rtol: float = 1e-8, maxiter: int = 200):
+        if method not in ("amg", "direct"):
+            raise ValueError(f"unknown PPE solver {method!r} (known: amg, direct)")
+        self.method = method
+        self.rtol = rtol
+        self.maxiter = maxiter
+        self.total_iterations = 0
+
+    def solve(self, rows, cols, vals, rhs, x0=None) -> PPESolution:
+        n = rhs.shape[0]
+        if n == 0:
+            return PPESolution(np.zeros(0), 0, 0.0)
+        A = sp.csr_matrix((vals, (rows, cols)), shape=(n, n))
+        A.sum_duplicates()
+        bnorm = float(np.linalg.norm(rhs))
+        if bnorm == 0.0:
+            return PPESolution(np.zeros(n), 0, 0.0)
+        if self.method == "direct":
+            p = spla.spsolve(A.tocsc(), rhs)
+            res = float(np.linalg.norm(A @ p - rhs)) / bnorm
+            its = 1
+        else:
+            ml = pyamg.smoothed_aggregation_solver(A, symmetry="nonsymmetric", max_coarse=50)
+            residuals = []
+            p = ml.solve(rhs, x0=x0, tol=self.rtol, maxiter=self.maxiter, accel="bicgstab",
+                         residuals=residuals)
+            res = float(np.linalg.norm(A @ p - rhs)) / bnorm
+            its = max(len(residuals) - 1, 0)
+        self.total_iterations += its
+        if not np.all(np.isfinite(p)) or res > max(100 * self.rtol, 1e-6):
+            raise PressureSolveError(
+                f"pressure solve failed: relative residual {res:.3g} after {its} iterations",
+                res, its)
+        return PPESolution(p, its, res)
