@@ -31,7 +31,7 @@ class Numerics:
     visc_factor : float
         Viscous limit dt <= visc_factor * h^2 / max(nu + nu_t). Default 0.125.
     force_factor : float
-        Body-force limit dt <= force_factor * sqrt(h / |g|). Default 0.25.
+        Body-force limit dt <= force_factor * sqrt(h / |g|). Default 0.125 (0.25 let a still tank at dx = 0.01 go unstable).
     dt_max : float
         Hard cap on the step, s. Default 0.01.
     dt_min : float
@@ -63,12 +63,37 @@ class Numerics:
         2003; equals eq 11 for one fluid but has no spurious force at a density jump) or
         ``"difference"``: (1/rho_a) sum V_b (P_b - P_a) grad W. Default
         ``"volume_symmetric"``.
+    ppe_laplacian : str
+        ``"consistent"``: the PPE matrix is the exact linearisation -D G of the density change
+        through the corrected pressure gradient (see ``Model.consistent_system``);
+        ``"eq12"``: the paper's eq-12 Laplacian. Default ``"consistent"``: with eq 12 the
+        lock exchange went unstable at every resolution and time step tried.
+    ppe_blend : float
+        With the consistent PPE, the weight eps of the eq-12 Laplacian blended in:
+        A = (1 - eps)(-D G) + eps n0 rho K12. -D G alone has the odd-even (checkerboard)
+        null space of collocated gradients; K12 removes it and both agree on smooth fields.
+        Default 0.1.
+    position_update : str
+        ``"central"``: r(t+dt) = r + (u + u(t+dt))/2 dt, the paper's eq 9; ``"projected"``:
+        r(t+dt) = r + u(t+dt) dt, the positions whose density the PPE corrected.
     ppe_source : str
         Right-hand side of the PPE: ``"density"`` (the paper's eq 7), ``"divergence"``
         (div u*/dt) or ``"mixed"`` (divergence plus ``density_relaxation`` times the
         compressive part of eq 7). Default ``"mixed"``; see :meth:`Model.ppe_source`.
     density_relaxation : float
-        Weight gamma of the density-invariant term in the mixed source. Default 0.1.
+        Weight of the density-invariant term (1 = the paper's eq 7). Default 1.0.
+    gradient_dummies : bool
+        Whether dummy particles enter the (corrected) pressure gradient. False: only fluid
+        and wall particles, whose pressures the PPE solved, and the renormalisation fills in
+        the truncated support. Default True (False under-supports near-wall fluid).
+    compression_only : bool
+        Keep only the compressive part of the density error, max(n* - n0, 0), in the PPE
+        source (as IISPH does). An expanded particle then asks for no suction, which matters
+        next to the free surface, where a truncated support (n = 0.995 n0 on the second row)
+        would otherwise demand a suction that no displacement can satisfy. Default True.
+    clamp_negative_pressure : bool
+        Set negative solved pressures to 0 (no tension), as IISPH-type solvers do: a negative
+        pressure pulls particles together and seeds pairing noise. Default True.
     shifting : float
         Particle-shifting coefficient A of Lind et al. (2012), dr = -A h |u| dt grad C;
         0 switches it off (the paper has none). Default 0.0.
@@ -86,7 +111,7 @@ class Numerics:
     h_over_dx: float = 1.3
     cfl: float = 0.2
     visc_factor: float = 0.125
-    force_factor: float = 0.25
+    force_factor: float = 0.125
     dt_max: float = 0.01
     dt_min: float = 1e-7
     free_surface_threshold: float = 0.9
@@ -95,10 +120,16 @@ class Numerics:
     ppe_rtol: float = 1e-8
     ppe_maxiter: int = 200
     wall_layers: int = 0
-    wall_pressure: str = "neumann"
-    pressure_gradient: str = "corrected"
-    ppe_source: str = "density"
-    density_relaxation: float = 0.1
+    wall_pressure: str = "mirror"
+    pressure_gradient: str = "volume_symmetric"
+    ppe_laplacian: str = "eq12"
+    position_update: str = "central"
+    ppe_blend: float = 0.1
+    ppe_source: str = "continuity"
+    density_relaxation: float = 1.0
+    gradient_dummies: bool = True
+    compression_only: bool = True
+    clamp_negative_pressure: bool = True
     shifting: float = 0.0
     c_i: float = 0.0066
     neighbour_skin: float = 0.3
@@ -116,9 +147,11 @@ class Numerics:
 CHOICES = {
     "kernel": ("wendland_c2", "cubic_spline"),
     "ppe_solver": ("amg", "direct"),
-    "ppe_source": ("mixed", "density", "divergence"),
+    "ppe_source": ("continuity", "mixed", "density", "divergence"),
+    "ppe_laplacian": ("consistent", "eq12"),
+    "position_update": ("central", "projected"),
     "wall_pressure": ("neumann", "hydrostatic", "mirror"),
-    "pressure_gradient": ("corrected", "volume_symmetric", "difference"),
+    "pressure_gradient": ("corrected_symmetric", "corrected", "volume_symmetric", "difference"),
 }
 
 NU_WATER = 1.0e-6

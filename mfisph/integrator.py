@@ -30,11 +30,19 @@ from .operators import (
     number_density,
     pair_geometry,
     pressure_acceleration,
+    shifting_displacement,
     shepard_fluid_density,
     velocity_divergence,
     viscous_acceleration,
 )
-from .pressure import KIND_DUMMY, KIND_FLUID, PressureSolver, assemble
+from .pressure import (
+    KIND_DUMMY,
+    KIND_FLUID,
+    PressureSolver,
+    assemble,
+    density_change_matrix,
+    gradient_matrix,
+)
 from .surfaces import interface_flags
 from .turbulence import make_closure
 
@@ -144,6 +152,18 @@ class Model:
         return dt, name
 
     _nu_t = None
+    _n_int = None
+
+    @property
+    def n_int(self):
+        """Number density integrated by continuity (ppe_source = "continuity"), 1/m^2."""
+        if self._n_int is None:
+            self._n_int = np.full(self.particles.n, self.n0)
+        return self._n_int
+
+    @n_int.setter
+    def n_int(self, value):
+        self._n_int = value
 
     def step(self, dt: float) -> tuple[StepInfo, Diagnostics]:
         ps, num = self.particles, self.numerics
@@ -168,6 +188,10 @@ class Model:
             ay += ty
             diag.nu_t = nu_t
             self._nu_t = nu_t
+        acc = np.zeros((2, ps.n))
+        acc[0, :nf] = ax + gx
+        acc[1, :nf] = ay + gy
+        self._acc = acc
         u0 = ps.u[:nf].copy()
         v0 = ps.v[:nf].copy()
         x0 = ps.x[:nf].copy()
@@ -203,36 +227,77 @@ class Model:
         row_of[row_particle] = np.arange(row_particle.shape[0])
         p_offset, uw, vw = self.wall_state(nb, geom, w0, is_fluid, dt)
         source = self.ppe_source(nb, geom, n_star, dt, uw, vw)
-        rows, cols, vals, rhs = assemble(*nb, geom[3], ps.vol, ps.rho, ps.kind, ps.parent,
-                                         p_offset, row_of, source, row_particle.shape[0],
-                                         row_particle)
+        dry = surface.copy()
+        dry[:nf] = False
+        dummy = ps.kind == KIND_DUMMY
+        if num.gradient_dummies and num.ppe_laplacian == "eq12":
+            dry[dummy] = surface[ps.parent[dummy]]
+        else:
+            dry[dummy] = True
+        lmat = gradient_correction(*nb, *geom[:2], geom[3], ps.vol, nf, dry)
+        if num.ppe_laplacian == "consistent":
+            A, rhs = self.consistent_system(nb, geom, dry, lmat, row_particle, row_of, n_star,
+                                            dt)
+            eps = num.ppe_blend
+            if eps > 0.0:
+                kr, kc, kv, kb = assemble(*nb, geom[3], ps.vol, ps.rho, ps.kind, ps.parent,
+                                          p_offset, row_of, np.zeros(ps.n),
+                                          row_particle.shape[0], row_particle)
+                import scipy.sparse as sps
+
+                K = sps.csr_matrix((kv, (kr, kc)), shape=A.shape)
+                scale = eps * self.n0 * ps.rho0[:nf].mean()
+                A = (1.0 - eps) * A + scale * K
+                rhs = rhs + scale * kb
+            rows = cols = vals = None
+        else:
+            rows, cols, vals, rhs = assemble(*nb, geom[3], ps.vol, ps.rho, ps.kind, ps.parent,
+                                             p_offset, row_of, source, row_particle.shape[0],
+                                             row_particle)
         t4 = time.perf_counter()
         tm["ppe_assembly"] += t4 - t3
 
         # pressure (eq 7, 12): fluid and wall unknowns, P = 0 on the free surface
-        sol = self.solver.solve(rows, cols, vals, rhs)
+        if rows is None:
+            sol = self.solver.solve_matrix(A, rhs)
+        else:
+            sol = self.solver.solve(rows, cols, vals, rhs)
         ps.p[:] = 0.0
         ps.p[row_particle] = sol.p
+        if num.clamp_negative_pressure:
+            np.maximum(ps.p, 0.0, out=ps.p)
         _dummy_pressure(ps.p, ps.kind, ps.parent, p_offset)
         t5 = time.perf_counter()
         tm["ppe_solve"] += t5 - t4
 
         # correct (eq 8, 11) at r*, then move with the central scheme (eq 9)
-        if num.pressure_gradient == "corrected":
-            dry = surface.copy()
-            dry[:nf] = False
-            dummy = ps.kind == KIND_DUMMY
-            dry[dummy] = surface[ps.parent[dummy]]
-            lmat = gradient_correction(*nb, *geom[:2], geom[3], ps.vol, nf, dry)
+        if num.pressure_gradient in ("corrected", "corrected_symmetric"):
             pax, pay = corrected_pressure_acceleration(*nb, *geom[:2], geom[3], ps.vol, ps.rho,
-                                                       ps.p, nf, dry, *lmat)
+                                                       ps.p, nf, dry, *lmat,
+                                                       1.0 if num.pressure_gradient ==
+                                                       "corrected_symmetric" else -1.0)
         else:
             pax, pay = pressure_acceleration(*nb, *geom[:2], geom[3], ps.vol, ps.rho, ps.p, nf,
                                              num.pressure_gradient == "volume_symmetric")
         ps.u[:nf] += pax * dt
         ps.v[:nf] += pay * dt
-        ps.x[:nf] = x0 + 0.5 * (u0 + ps.u[:nf]) * dt
-        ps.y[:nf] = y0 + 0.5 * (v0 + ps.v[:nf]) * dt
+        if num.position_update == "central":
+            ps.x[:nf] = x0 + 0.5 * (u0 + ps.u[:nf]) * dt
+            ps.y[:nf] = y0 + 0.5 * (v0 + ps.v[:nf]) * dt
+        else:  # the positions the PPE was solved for: r* + dt^2 a_p = r + u(t+dt) dt
+            ps.x[:nf] = x0 + ps.u[:nf] * dt
+            ps.y[:nf] = y0 + ps.v[:nf] * dt
+        if num.ppe_source == "continuity":
+            # integrate the density the PPE works on by continuity with the corrected velocity
+            vel_u, vel_v = ps.u.copy(), ps.v.copy()
+            vel_u[nf:] = 0.0
+            vel_v[nf:] = 0.0
+            div = velocity_divergence(*nb, *geom[:2], geom[3], ps.vol, vel_u, vel_v)
+            self.n_int = self.n_int * (1.0 - dt * div)
+            self.n_int[surface] = self.n0
+            self.n_int[ps.kind == KIND_DUMMY] = self.n0
+        if num.shifting > 0.0:
+            self.shift(nb, geom, surface, dt)
         diag.density = ps.rho0[:nf] * n_star[:nf] / self.n0
         if self.track_interfaces:
             diag.interface = interface_flags(mixed[:nf], ps.rho0[:nf],
@@ -242,14 +307,66 @@ class Model:
         tm["correction"] += time.perf_counter() - t5
         return StepInfo(dt, "", sol.iterations, sol.residual), diag
 
+    def shift(self, nb, geom, surface, dt):
+        """Particle shifting (off in the paper; ``numerics.shifting`` = A > 0 switches it on).
+
+        Uses the neighbour list of r*; the displacements are a small fraction of dx, so the
+        list is still a good approximation at r(t+dt).
+        """
+        ps = self.particles
+        nf = ps.nfluid
+        umax = float(np.sqrt(ps.u[:nf] ** 2 + ps.v[:nf] ** 2).max()) if nf else 0.0
+        coef = self.numerics.shifting * self.h * umax * dt
+        off, nbr = nb
+        near = np.zeros(ps.n, dtype=bool)
+        # a neighbour of a surface particle is "near the surface"
+        counts = np.diff(off)
+        owners = np.repeat(np.arange(ps.n), counts)
+        near[nbr[surface[owners]]] = True
+        sx, sy = shifting_displacement(off, nbr, *geom[:2], geom[3], ps.vol, nf,
+                                       surface, near, coef)
+        ps.x[:nf] += sx
+        ps.y[:nf] += sy
+
+    def consistent_system(self, nb, geom, skip, lmat, row_particle, row_of, n_star, dt):
+        """The PPE as the exact linearisation of eq 7: (-D G) P = (n* - n0) / dt^2.
+
+        G maps pressures to the corrected pressure accelerations that the correction step
+        will apply; D maps those accelerations (times dt^2) to the change of number density of
+        every PPE row. Solving it removes the predicted density error to first order, whatever
+        the particle disorder, so a density error is never over-corrected (the eq-12 Laplacian
+        is a different discretisation of the same operator, and the mismatch amplifies noise
+        by a factor that grows as dt shrinks). Wall rows ask that the walls are not compressed
+        (paper 4.1); wall pressures push the fluid through G.
+        """
+        import scipy.sparse as sps
+
+        ps = self.particles
+        nf = ps.nfluid
+        off, nbr = nb
+        gr, gc, gv = gradient_matrix(off, nbr, *geom[:2], geom[3], ps.vol, ps.rho, nf, skip,
+                                     *lmat)
+        # columns: only unknown particles (surface P = 0 drops out, dummies never enter G)
+        keep = row_of[gc] >= 0
+        nrows = row_particle.shape[0]
+        G = sps.csr_matrix((gv[keep], (gr[keep], row_of[gc[keep]])), shape=(2 * nf, nrows))
+        dr, dc, dv = density_change_matrix(off, nbr, *geom[:2], geom[3], nf, row_particle)
+        D = sps.csr_matrix((dv, (dr, dc)), shape=(nrows, 2 * nf))
+        A = -(D @ G)
+        err = n_star[row_particle] - self.n0
+        if self.numerics.compression_only:
+            err = np.maximum(err, 0.0)
+        rhs = err / (dt * dt)
+        return A.tocsr(), rhs
+
     def wall_state(self, nb, geom, w0, is_fluid, dt):
         """Dummy-pressure offsets and the solid velocities the PPE source sees.
 
-        ``neumann`` (default): the fluid's predicted acceleration a* = u*/dt is extrapolated
-        onto each wall particle (Shepard average) and its dummies get
-        P_d = P_w + rho_w (r_d - r_w) . a*_w, the discrete form of dP/dn = rho u*.n / dt that
-        makes the corrected normal velocity vanish (an ISPH form of Adami et al. 2012); at
-        rest a* = g and this is hydrostatic. The source then sees the extrapolated u* on the
+        ``neumann`` (default): the fluid's predicted acceleration a* = g + viscous + SPS
+        (eq 4) is extrapolated onto each wall particle (Shepard average) and its dummies get
+        P_d = P_w + rho_w (r_d - r_w) . a*_w, the discrete dP/dn = rho a*.n of Adami et al.
+        (2012); at rest a* = g and this is hydrostatic. (Including u/dt in a*, to cancel the
+        normal velocity in one step, turned velocity noise at the bed into pressure spikes.) The source then sees the extrapolated u* on the
         solids, so the wall is not counted twice. ``hydrostatic``: a* = g. ``mirror``:
         P_d = P_w and solids at rest (Shao & Lo 2003).
         """
@@ -264,10 +381,11 @@ class Model:
             off, nbr = nb
             uw = shepard_fluid_density(off, nbr, geom[2], w0, ps.u, is_fluid, 0.0)
             vw = shepard_fluid_density(off, nbr, geom[2], w0, ps.v, is_fluid, 0.0)
+            ax = shepard_fluid_density(off, nbr, geom[2], w0, self._acc[0], is_fluid, gx)
+            ay = shepard_fluid_density(off, nbr, geom[2], w0, self._acc[1], is_fluid, gy)
             dummy = ps.kind == KIND_DUMMY
-            uw[dummy] = uw[ps.parent[dummy]]
-            vw[dummy] = vw[ps.parent[dummy]]
-            ax, ay = uw / dt, vw / dt
+            for arr in (uw, vw, ax, ay):
+                arr[dummy] = arr[ps.parent[dummy]]
         else:
             ax, ay = np.full(ps.n, gx), np.full(ps.n, gy)
         _dummy_offsets(ps.x, ps.y, ps.kind, ps.parent, ps.rho, ax, ay, p_offset)
@@ -289,9 +407,19 @@ class Model:
         """
         kind = self.numerics.ppe_source
         ps = self.particles
+        if kind == "continuity":
+            vel_u, vel_v = ps.u.copy(), ps.v.copy()
+            vel_u[ps.nfluid:] = 0.0
+            vel_v[ps.nfluid:] = 0.0
+            div = velocity_divergence(*nb, *geom[:2], geom[3], ps.vol, vel_u, vel_v)
+            n_int = self.n_int
+            return (self.numerics.density_relaxation * (self.n0 - n_int) / (self.n0 * dt * dt)
+                    + n_int * div / (self.n0 * dt))
         dens = (self.n0 - n_star) / (self.n0 * dt * dt)
         if kind == "density":
-            return dens
+            if self.numerics.compression_only:
+                dens = np.minimum(dens, 0.0)
+            return self.numerics.density_relaxation * dens
         if self.numerics.wall_pressure == "mirror":
             uw, vw = ps.u.copy(), ps.v.copy()
             uw[ps.nfluid:] = 0.0

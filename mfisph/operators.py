@@ -232,9 +232,12 @@ def gradient_correction(offsets, nbr, rx, ry, dwr, vol, nfluid, skip):
 
 @njit(cache=True, parallel=True)
 def corrected_pressure_acceleration(offsets, nbr, rx, ry, dwr, vol, rho, p, nfluid, skip,
-                                    lxx, lxy, lyx, lyy):
-    """-(1/rho_a) L_a sum_b V_b (P_b - P_a) grad_a W_ab, m/s^2: a first-order consistent
-    pressure gradient (see :func:`gradient_correction`)."""
+                                    lxx, lxy, lyx, lyy, sign):
+    """-(1/rho_a) L_a sum_b V_b (P_b + sign P_a) grad_a W_ab, m/s^2 (see
+    :func:`gradient_correction`). sign = -1: the first-order consistent difference form;
+    sign = +1: the renormalised symmetric form, which keeps the repulsion of eq 11 that stops
+    particles pairing in the bulk and equals the consistent form on the free surface (P_a = 0).
+    """
     ax = np.zeros(nfluid)
     ay = np.zeros(nfluid)
     for a in prange(nfluid):
@@ -244,7 +247,7 @@ def corrected_pressure_acceleration(offsets, nbr, rx, ry, dwr, vol, rho, p, nflu
             b = nbr[k]
             if skip[b]:
                 continue
-            f = vol[b] * (p[b] - p[a]) * dwr[k]
+            f = vol[b] * (p[b] + sign * p[a]) * dwr[k]
             sx += f * rx[k]
             sy += f * ry[k]
         gx = lxx[a] * sx + lxy[a] * sy
@@ -294,3 +297,38 @@ def fluid_solid_density(offsets, nbr, w, w0, is_fluid):
         nfl[a] = f
         nso[a] = s
     return nfl, nso
+
+
+@njit(cache=True, parallel=True)
+def shifting_displacement(offsets, nbr, rx, ry, dwr, vol, nfluid, surface, near_surface, coef):
+    """Fickian particle shifting, Lind et al. (2012): dr_a = -coef grad C_a, m.
+
+    grad C_a = sum_b V_b grad_a W_ab (solids included, so a wall pushes back). ``coef`` is
+    A h U dt (m^2). On and next to the free surface the component along the surface normal
+    n = -grad C / |grad C| is removed, so shifting does not spray surface particles outward.
+    """
+    dxs = np.zeros(nfluid)
+    dys = np.zeros(nfluid)
+    for a in prange(nfluid):
+        gx = 0.0
+        gy = 0.0
+        for k in range(offsets[a], offsets[a + 1]):
+            f = vol[nbr[k]] * dwr[k]
+            gx += f * rx[k]
+            gy += f * ry[k]
+        sx = -coef * gx
+        sy = -coef * gy
+        if surface[a] or near_surface[a]:
+            g = np.sqrt(gx * gx + gy * gy)
+            if g > 0.0:
+                nx = -gx / g
+                ny = -gy / g
+                d = sx * nx + sy * ny
+                sx -= d * nx
+                sy -= d * ny
+            if surface[a]:
+                sx = 0.0
+                sy = 0.0
+        dxs[a] = sx
+        dys[a] = sy
+    return dxs, dys

@@ -115,6 +115,12 @@ class PressureSolver:
             return PPESolution(np.zeros(0), 0, 0.0)
         A = sp.csr_matrix((vals, (rows, cols)), shape=(n, n))
         A.sum_duplicates()
+        return self.solve_matrix(A, rhs, x0)
+
+    def solve_matrix(self, A, rhs, x0=None) -> PPESolution:
+        n = rhs.shape[0]
+        if n == 0:
+            return PPESolution(np.zeros(0), 0, 0.0)
         bnorm = float(np.linalg.norm(rhs))
         if bnorm == 0.0:
             return PPESolution(np.zeros(n), 0, 0.0)
@@ -135,3 +141,97 @@ class PressureSolver:
                 f"pressure solve failed: relative residual {res:.3g} after {its} iterations",
                 res, its)
         return PPESolution(p, its, res)
+
+
+@njit(cache=True, parallel=True)
+def gradient_matrix(offsets, nbr, rx, ry, dwr, vol, rho, nfluid, skip, lxx, lxy, lyx, lyy):
+    """COO triplets of G, the map P -> pressure acceleration of the fluid particles.
+
+    a_a = -(1/rho_a) L_a sum_b V_b (P_b - P_a) grad_a W_ab (the corrected pressure gradient),
+    rows 2a (x) and 2a + 1 (y), columns = particle indices. Neighbours with ``skip`` are left
+    out (dummies, dry walls). Units: m^2/kg, so G P is in m/s^2 for P in Pa.
+    """
+    nnz = np.empty(nfluid + 1, dtype=np.int64)
+    nnz[0] = 0
+    for a in range(nfluid):
+        nnz[a + 1] = nnz[a] + 2 * (offsets[a + 1] - offsets[a] + 1)
+    total = nnz[nfluid]
+    rows = np.empty(total, dtype=np.int64)
+    cols = np.empty(total, dtype=np.int64)
+    vals = np.zeros(total)
+    for a in prange(nfluid):
+        pos = nnz[a]
+        sx = 0.0
+        sy = 0.0
+        inv = -1.0 / rho[a]
+        for k in range(offsets[a], offsets[a + 1]):
+            b = nbr[k]
+            rows[pos] = 2 * a
+            rows[pos + 1] = 2 * a + 1
+            cols[pos] = b
+            cols[pos + 1] = b
+            if not skip[b]:
+                f = vol[b] * dwr[k]
+                gx = f * rx[k]
+                gy = f * ry[k]
+                cx = inv * (lxx[a] * gx + lxy[a] * gy)
+                cy = inv * (lyx[a] * gx + lyy[a] * gy)
+                vals[pos] = cx
+                vals[pos + 1] = cy
+                sx += cx
+                sy += cy
+            pos += 2
+        rows[pos] = 2 * a
+        rows[pos + 1] = 2 * a + 1
+        cols[pos] = a
+        cols[pos + 1] = a
+        vals[pos] = -sx
+        vals[pos + 1] = -sy
+    return rows, cols, vals
+
+
+@njit(cache=True, parallel=True)
+def density_change_matrix(offsets, nbr, rx, ry, dwr, nfluid, row_particle):
+    """COO triplets of D: (accelerations of the fluid) -> (n change)/dt^2 of the PPE rows.
+
+    dn_i / dt^2 = sum_j grad_i W_ij . (a_i - a_j) (the linearised number density change when
+    every fluid particle moves by dt^2 a; solids do not move). Row r is particle
+    ``row_particle[r]``; columns 2j, 2j + 1 are the acceleration components of fluid j.
+    """
+    nrows = row_particle.shape[0]
+    nnz = np.empty(nrows + 1, dtype=np.int64)
+    nnz[0] = 0
+    for r in range(nrows):
+        i = row_particle[r]
+        nnz[r + 1] = nnz[r] + 2 * (offsets[i + 1] - offsets[i] + 1)
+    total = nnz[nrows]
+    rows = np.empty(total, dtype=np.int64)
+    cols = np.zeros(total, dtype=np.int64)
+    vals = np.zeros(total)
+    for r in prange(nrows):
+        i = row_particle[r]
+        pos = nnz[r]
+        sx = 0.0
+        sy = 0.0
+        for k in range(offsets[i], offsets[i + 1]):
+            j = nbr[k]
+            gx = dwr[k] * rx[k]
+            gy = dwr[k] * ry[k]
+            rows[pos] = r
+            rows[pos + 1] = r
+            if j < nfluid:
+                cols[pos] = 2 * j
+                cols[pos + 1] = 2 * j + 1
+                vals[pos] = -gx
+                vals[pos + 1] = -gy
+            sx += gx
+            sy += gy
+            pos += 2
+        rows[pos] = r
+        rows[pos + 1] = r
+        if i < nfluid:
+            cols[pos] = 2 * i
+            cols[pos + 1] = 2 * i + 1
+            vals[pos] = sx
+            vals[pos + 1] = sy
+    return rows, cols, vals

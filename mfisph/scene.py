@@ -38,6 +38,8 @@ _numerics_props = {}
 for _f in fields(Numerics):
     if _f.name in CHOICES:
         _numerics_props[_f.name] = {"enum": list(CHOICES[_f.name])}
+    elif _f.type in ("bool",):
+        _numerics_props[_f.name] = {"type": "boolean"}
     elif _f.type in ("int",):
         _numerics_props[_f.name] = {"type": "integer"}
     else:

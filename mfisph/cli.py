@@ -1,0 +1,140 @@
+"""Command line: ``mfisph run``, the analysis commands the pipeline rules call, and ``info``.
+
+Bad input ends with one line on stderr naming the problem and exit status 2 (usage) or 1
+(a run that failed); ``--debug`` shows the traceback instead.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+
+def _add_run(sub):
+    p = sub.add_parser("run", help="run a scene and write its CF trajectory NetCDF")
+    p.add_argument("scene", help="scene YAML file (see config/scenes/)")
+    p.add_argument("--dx", type=float, help="particle spacing, m (default: the scene's)")
+    p.add_argument("--turbulence", choices=("on", "off"),
+                   help="SPS turbulence on (Cs from the scene, else 0.1) or off (Cs = 0)")
+    p.add_argument("--t-end", type=float, help="end time, s (default: the scene's)")
+    p.add_argument("--out", required=True, help="output NetCDF file")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a numerical parameter, e.g. --set cfl=0.1 (repeatable)")
+    p.add_argument("--overwrite", action="store_true", help="replace an existing output")
+    p.add_argument("--no-resume", action="store_true",
+                   help="ignore a checkpoint left by a killed run and start again")
+    p.add_argument("--checkpoint-every", type=float, default=5.0, metavar="SECONDS",
+                   help="wall seconds between checkpoints (default 5)")
+    p.add_argument("--progress", choices=("auto", "on", "off"), default="auto")
+    p.add_argument("--summary", help="also write the run figures as JSON here")
+
+
+def _parse_sets(items):
+    from .defaults import Numerics
+
+    known = {f: type(getattr(Numerics(), f)) for f in Numerics.__dataclass_fields__}
+    out = {}
+    for item in items:
+        if "=" not in item:
+            raise ValueError(f"--set needs KEY=VALUE, got {item!r}")
+        k, v = item.split("=", 1)
+        if k not in known:
+            raise ValueError(f"--set: unknown numerical parameter {k!r}")
+        typ = known[k]
+        try:
+            out[k] = typ(v) if typ is not bool else v.lower() in ("1", "true", "yes")
+        except ValueError:
+            raise ValueError(f"--set {k}: {v!r} is not a valid {typ.__name__}") from None
+    return out
+
+
+def cmd_run(args):
+    import dataclasses
+
+    from .scene import load_scene, scene_from_dict  # noqa: F401
+    from .simulation import result_summary, run
+
+    scene = load_scene(args.scene).with_run_options(dx=args.dx, turbulence=args.turbulence,
+                                                    t_end=args.t_end)
+    sets = _parse_sets(args.set)
+    if sets:
+        from .scene import SceneError
+
+        num = scene.numerics.replace(**sets)
+        from .defaults import CHOICES
+
+        for k, v in sets.items():
+            if k in CHOICES and v not in CHOICES[k]:
+                raise SceneError(f"--set {k}: {v!r} is not one of {', '.join(CHOICES[k])}")
+        scene = dataclasses.replace(scene, numerics=num)
+    progress = None if args.progress == "auto" else args.progress == "on"
+    res = run(scene, args.out, progress=progress, checkpoint_every=args.checkpoint_every,
+              resume=not args.no_resume, overwrite=args.overwrite)
+    summary = result_summary(res)
+    print(f"wrote {res.path}: {res.n_fluid} fluid / {res.n_particles} particles, "
+          f"{res.n_steps} steps in {res.wall_time_s:.1f} s "
+          f"({res.particle_steps_per_s:.3g} particle-steps/s)", file=sys.stderr)
+    if args.summary:
+        Path(args.summary).write_text(json.dumps(summary, indent=1))
+    return 0
+
+
+def cmd_info(args):
+    from .scene import load_scene
+    from .integrator import Model
+
+    scene = load_scene(args.scene).with_run_options(dx=args.dx)
+    m = Model.from_scene(scene)
+    ps = m.particles
+    print(json.dumps({"scene": scene.name, "dx": scene.dx, "fluid": ps.nfluid,
+                      "wall": ps.nwall, "dummy": ps.ndummy, "total": ps.n,
+                      "fluids": [f.name for f in scene.fluids]}, indent=1))
+    return 0
+
+
+def build_parser():
+    p = argparse.ArgumentParser(prog="mfisph", description=__doc__.splitlines()[0])
+    p.add_argument("--debug", action="store_true", help="show tracebacks")
+    sub = p.add_subparsers(dest="command", required=True)
+    _add_run(sub)
+    pi = sub.add_parser("info", help="particle counts of a scene at a given dx")
+    pi.add_argument("scene")
+    pi.add_argument("--dx", type=float)
+    try:
+        from . import analysis_cli
+
+        analysis_cli.add_commands(sub)
+    except ImportError:
+        pass
+    return p
+
+
+def main(argv=None):
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    handlers = {"run": cmd_run, "info": cmd_info}
+    handler = handlers.get(args.command) or getattr(args, "handler", None)
+    try:
+        return handler(args)
+    except KeyboardInterrupt:
+        print("mfisph: interrupted; rerun the same command to resume", file=sys.stderr)
+        return 130
+    except Exception as exc:
+        if args.debug:
+            raise
+        from .scene import SceneError
+        from .simulation import RunFailed
+
+        kind = "error"
+        if isinstance(exc, RunFailed):
+            kind = "run failed"
+        elif isinstance(exc, SceneError):
+            kind = "bad scene"
+        print(f"mfisph: {kind}: {exc}", file=sys.stderr)
+        return 1 if isinstance(exc, RunFailed) else 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())
