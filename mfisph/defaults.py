@@ -27,7 +27,7 @@ class Numerics:
         Smoothing length h in units of the particle spacing; the support radius is 2h.
         Default 1.3 (20 neighbours on the starting lattice).
     cfl : float
-        Advective time-step factor: dt <= cfl * h / max|u|. Default 0.2 (issue 4 sweeps it).
+        Advective time-step factor: dt <= cfl * h / max|u|. Default 0.1: 0.2 let the dx = 0.01 lock exchange diverge at t = 0.48 s.
     visc_factor : float
         Viscous limit dt <= visc_factor * h^2 / max(nu + nu_t). Default 0.125.
     force_factor : float
@@ -94,6 +94,10 @@ class Numerics:
     clamp_negative_pressure : bool
         Set negative solved pressures to 0 (no tension), as IISPH-type solvers do: a negative
         pressure pulls particles together and seeds pairing noise. Default True.
+    wall_guard : bool
+        Return a fluid particle that ended a step beyond a wall face to where it started
+        the step, with zero velocity, and count it (``n_wall_corrections`` in the output).
+        A safety net against leaks; default True.
     shifting : float
         Particle-shifting coefficient A of Lind et al. (2012), dr = -A h |u| dt grad C;
         0 switches it off (the paper has none). Default 0.0.
@@ -109,7 +113,7 @@ class Numerics:
 
     kernel: str = "wendland_c2"
     h_over_dx: float = 1.3
-    cfl: float = 0.2
+    cfl: float = 0.1
     visc_factor: float = 0.125
     force_factor: float = 0.125
     dt_max: float = 0.01
@@ -130,6 +134,7 @@ class Numerics:
     gradient_dummies: bool = True
     compression_only: bool = True
     clamp_negative_pressure: bool = True
+    wall_guard: bool = True
     shifting: float = 0.0
     c_i: float = 0.0066
     neighbour_skin: float = 0.3

@@ -298,6 +298,8 @@ class Model:
             self.n_int[ps.kind == KIND_DUMMY] = self.n0
         if num.shifting > 0.0:
             self.shift(nb, geom, surface, dt)
+        if num.wall_guard:
+            self.guard_walls(x0, y0)
         diag.density = ps.rho0[:nf] * n_star[:nf] / self.n0
         if self.track_interfaces:
             diag.interface = interface_flags(mixed[:nf], ps.rho0[:nf],
@@ -306,6 +308,36 @@ class Model:
         diag.surface = surface[:nf]
         tm["correction"] += time.perf_counter() - t5
         return StepInfo(dt, "", sol.iterations, sol.residual), diag
+
+    wall_corrections = 0
+
+    def guard_walls(self, x0, y0):
+        """Put back any fluid particle whose step ended beyond a wall face.
+
+        A safety net, not part of the paper's scheme: the wall pressure should keep fluid
+        out, and does almost always; when a particle does cross a face, it returns to its
+        start-of-step position with zero velocity (an inelastic collision, as MPS codes do)
+        and the event is counted in the output attribute ``n_wall_corrections``.
+        """
+        from .geometry import points_in_shape
+
+        ps = self.particles
+        nf = ps.nfluid
+        pts = np.column_stack([ps.x[:nf], ps.y[:nf]])
+        inside = np.zeros(nf, dtype=bool)
+        for w in self.scene.walls:
+            x_0, y_0, x_1, y_1 = w.bounds()
+            cand = ((pts[:, 0] > x_0) & (pts[:, 0] < x_1) & (pts[:, 1] > y_0)
+                    & (pts[:, 1] < y_1))
+            if cand.any():
+                idx = np.flatnonzero(cand)
+                inside[idx[points_in_shape(pts[idx], w, strict=True)]] = True
+        if inside.any():
+            ps.x[:nf][inside] = x0[inside]
+            ps.y[:nf][inside] = y0[inside]
+            ps.u[:nf][inside] = 0.0
+            ps.v[:nf][inside] = 0.0
+            self.wall_corrections += int(inside.sum())
 
     def shift(self, nb, geom, surface, dt):
         """Particle shifting (off in the paper; ``numerics.shifting`` = A > 0 switches it on).

@@ -83,6 +83,10 @@ def run_attrs(model: Model) -> dict:
                           "force_factor sqrt(h/|g|), dt_max), landing on output times",
         "n_wall_layers": int(model.particles.nwall and
                              (model.particles.ndummy // max(model.particles.nwall, 1)) + 1),
+        "tank_xmin": model.bounds[0],
+        "tank_ymin": model.bounds[1],
+        "tank_xmax": model.bounds[2],
+        "tank_ymax": model.bounds[3],
         "n_fluid_particles": model.particles.nfluid,
         "n_wall_particles": model.particles.nwall,
         "n_dummy_particles": model.particles.ndummy,
@@ -239,6 +243,7 @@ def run(scene, out, *, progress=None, checkpoint_every=5.0, resume=True,
     timers = {k: round(v, 4) for k, v in model.timers.items()}
     writer.finish(n_steps=step, wall_time_s=round(wall, 3), n_particles=ps.n,
                   ppe_iterations_total=model.solver.total_iterations,
+                  n_wall_corrections=model.wall_corrections,
                   particle_steps_per_s=round(ps.nfluid * step / max(wall, 1e-9), 1),
                   phase_times_s=json.dumps(timers))
     if ckpt_file.exists():

@@ -1,0 +1,8 @@
+import os
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENES = ROOT / "config" / "scenes"
+os.environ.setdefault("NUMBA_NUM_THREADS", "2")
+sys.path.insert(0, str(ROOT))

@@ -1,0 +1,36 @@
+"""The cell-list neighbour search equals brute force on random clouds."""
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from mfisph.neighbours import find_neighbours
+
+
+def brute(x, y, r):
+    d2 = (x[:, None] - x[None, :]) ** 2 + (y[:, None] - y[None, :]) ** 2
+    np.fill_diagonal(d2, np.inf)
+    return [set(np.flatnonzero(row < r * r)) for row in d2]
+
+
+@settings(max_examples=40, deadline=None)
+@given(n=st.integers(1, 300), seed=st.integers(0, 2**31 - 1),
+       radius=st.floats(0.01, 0.5), spread=st.floats(0.05, 3.0))
+def test_matches_brute_force(n, seed, radius, spread):
+    rng = np.random.default_rng(seed)
+    x = rng.uniform(-spread, spread, n)
+    y = rng.uniform(0, spread, n)
+    off, nbr = find_neighbours(x, y, radius)
+    ref = brute(x, y, radius)
+    for i in range(n):
+        got = nbr[off[i]:off[i + 1]]
+        assert len(got) == len(set(got))
+        assert set(got) == ref[i]
+
+
+def test_order_is_deterministic():
+    rng = np.random.default_rng(1)
+    x, y = rng.uniform(0, 1, 2000), rng.uniform(0, 1, 2000)
+    a = find_neighbours(x, y, 0.05)
+    b = find_neighbours(x, y, 0.05)
+    assert np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1])

@@ -1,0 +1,89 @@
+"""Scene loading: the shipped scenes load, bad scenes get one clear line."""
+
+import copy
+
+import pytest
+import yaml
+from conftest import SCENES
+
+from mfisph.geometry import build_particles, solid_layers
+from mfisph.scene import SceneError, load_scene, scene_from_dict
+
+LOCK = yaml.safe_load((SCENES / "lock_exchange.yaml").read_text())
+
+
+@pytest.mark.parametrize("path", sorted(SCENES.glob("*.yaml")), ids=lambda p: p.stem)
+def test_shipped_scenes_load(path):
+    scene = load_scene(path)
+    assert scene.fluids and scene.blocks and scene.walls
+
+
+@pytest.mark.parametrize("dx, nfluid, nheavy", [(0.02, 650, 13 * 13), (0.01, 2500, 625),
+                                               (0.005, 10000, 2500)])
+def test_lock_exchange_fluid_counts_match_paper(dx, nfluid, nheavy):
+    """Paper 5.2: 650 / 2500 / 10000 fluid particles (738/2676/10351 minus one wall row)."""
+    scene = load_scene(SCENES / "lock_exchange.yaml").with_run_options(dx=dx)
+    ps = build_particles(scene, dx, solid_layers(scene.numerics, dx))
+    assert ps.nfluid == nfluid
+    heavy = (ps.fluid[:ps.nfluid] == 0).sum()
+    assert heavy == nheavy  # 0.25 m at dx = 0.02 holds 13 lattice columns (edge inclusive)
+
+
+def test_ramp_count_near_paper():
+    scene = load_scene(SCENES / "ramp_three_fluid.yaml")
+    ps = build_particles(scene, 0.01, solid_layers(scene.numerics, 0.01))
+    assert abs(ps.nfluid - 9041) / 9041 < 0.01
+
+
+def mutate(fn):
+    d = copy.deepcopy(LOCK)
+    fn(d)
+    return d
+
+
+BAD = {
+    "unknown key": (lambda d: d.update(colour="red"), "unknown key"),
+    "missing key": (lambda d: d.pop("time"), "'time' is a required property"),
+    "negative density": (lambda d: d["fluids"]["heavy"].update(density=-1.0), "density"),
+    "nan viscosity": (lambda d: d["fluids"]["light"].update(viscosity=float("nan")),
+                      "viscosity"),
+    "zero end time": (lambda d: d["time"].update(end=0.0), "time.end"),
+    "overlapping blocks": (lambda d: d["blocks"][1].update(box=[[0.2, 0.0], [1.0, 0.25]]),
+                           "overlaps blocks"),
+    "block in wall": (lambda d: d["blocks"][0].update(box=[[-0.05, 0.0], [0.25, 0.25]]),
+                      "overlaps walls"),
+    "block outside": (lambda d: d["blocks"][0].update(box=[[0.0, 0.0], [0.25, 0.9]]),
+                      "outside"),
+    "open polygon": (lambda d: d["walls"].append({"polygon": [[0, 0], [1, 0], [1, -0.1],
+                                                              [0, -0.1]]}), "does not close"),
+    "unknown fluid": (lambda d: d["blocks"][0].update(fluid="mud"), "unknown fluid"),
+    "unknown turbulence": (lambda d: d["turbulence"].update(model="k-epsilon"),
+                           "unknown turbulence model"),
+    "unknown numerics": (lambda d: d.update(numerics={"kernal": "x"}), "unknown key"),
+    "bad choice": (lambda d: d.update(numerics={"kernel": "gauss"}), "kernel"),
+    "dx too large": (lambda d: d.update(dx=0.5), "too large"),
+    "box reversed": (lambda d: d["blocks"][0].update(box=[[0.25, 0.0], [0.0, 0.25]]),
+                     "xmax > xmin"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(BAD))
+def test_bad_scene_gets_one_line(name):
+    fn, needle = BAD[name]
+    with pytest.raises(SceneError) as exc:
+        scene_from_dict(mutate(fn), "lock.yaml")
+    msg = str(exc.value)
+    assert "\n" not in msg
+    assert needle in msg
+
+
+def test_missing_and_malformed_files(tmp_path):
+    with pytest.raises(SceneError, match="not found"):
+        load_scene(tmp_path / "nope.yaml")
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("name: [unclosed\n")
+    with pytest.raises(SceneError, match="not valid YAML"):
+        load_scene(bad)
+    bad.write_text("- just\n- a list\n")
+    with pytest.raises(SceneError, match="mapping"):
+        load_scene(bad)

@@ -1,0 +1,88 @@
+"""Still states with exact answers (references.md section 3).
+
+1. One fluid at rest for 1 s: p = rho g (H - y) away from the surface, particles stay put.
+2. Two fluids stably stratified at rest: piecewise-linear hydrostatic pressure with its kink
+   at the interface and small spurious velocity (paper 5.5: no interface pressure noise).
+"""
+
+import numpy as np
+import pytest
+from conftest import SCENES
+
+from mfisph import load_scene, run
+from mfisph.output import open_trajectory
+
+G = 9.81
+
+
+@pytest.fixture(scope="module")
+def still(tmp_path_factory):
+    out = tmp_path_factory.mktemp("still") / "still.nc"
+    run(load_scene(SCENES / "still_tank.yaml"), out, progress=False)
+    return open_trajectory(out)
+
+
+@pytest.fixture(scope="module")
+def strat(tmp_path_factory):
+    out = tmp_path_factory.mktemp("strat") / "strat.nc"
+    run(load_scene(SCENES / "stratified_rest.yaml"), out, progress=False)
+    return open_trajectory(out)
+
+
+def _mean_profile_error(ds, exact_fn, depth, below=0.75, frames=slice(-5, None)):
+    m = ds["kind"].values == 0
+    errs = []
+    for k in range(ds.sizes["time"])[frames]:
+        y = ds["y"].values[k][m]
+        p = ds["p"].values[k][m]
+        sel = y < below * depth
+        errs.append(np.abs(p[sel] - exact_fn(y[sel])).mean())
+    return float(np.mean(errs))
+
+
+def test_hydrostatic_pressure(still):
+    H, rho = 0.2, 1000.0
+    scale = rho * G * H
+    err = _mean_profile_error(still, lambda y: rho * G * (H - y), H)
+    # the P = 0 condition sits on the top row's centres, dx/2 below the water line: that
+    # alone is rho g dx/2 = 2.5 % of the bed pressure at dx = 0.01
+    assert err / scale < 0.05, f"mean |p - rho g (H - y)| = {err / scale:.3%} of rho g H"
+
+
+def test_still_water_stays_still(still):
+    m = still["kind"].values == 0
+    speed = np.hypot(still["u"].values[:, m], still["v"].values[:, m])
+    disp = np.hypot(still["x"].values[-1, m] - still["x"].values[0, m],
+                    still["y"].values[-1, m] - still["y"].values[0, m])
+    c = np.sqrt(G * 0.2)  # long-wave speed, 1.4 m/s
+    # measured at dx = 0.01 after 1 s: median 0.016 m/s, max 0.14 m/s (a free-surface
+    # particle); the bounds leave ~50 % headroom over those numbers, not more
+    assert np.median(speed[-1]) < 0.02 * c
+    assert speed[-1].max() < 0.15 * c
+    assert np.median(disp) < 0.2 * float(still.attrs["dx"])
+
+
+def test_stratified_pressure_is_piecewise_hydrostatic(strat):
+    h1, h2, rho1, rho2 = 0.125, 0.125, 1300.0, 1000.0
+    H = h1 + h2
+
+    def exact(y):
+        return np.where(y > h1, rho2 * G * (H - y), rho2 * G * h2 + rho1 * G * (h1 - y))
+
+    bed = exact(np.array([0.0]))[0]
+    assert bed == pytest.approx(2820.0, rel=0.01)  # references.md section 3
+    err = _mean_profile_error(strat, exact, H)
+    assert err / bed < 0.05, f"mean pressure error {err / bed:.3%} of the bed pressure"
+
+
+def test_stratified_spurious_velocity_small(strat):
+    m = strat["kind"].values == 0
+    speed = np.hypot(strat["u"].values[:, m], strat["v"].values[:, m])
+    # reduced-gravity wave speed of the interface: sqrt(g' h/2) ~ 0.37 m/s
+    # measured at dx = 0.01 after 1 s: median 0.016 m/s, 99th percentile 0.09 m/s
+    assert np.median(speed[-1]) < 0.025
+    assert np.quantile(speed[-1], 0.99) < 0.13
+    # the interface stays where it was: heavy particles do not rise above it
+    fl = strat["fluid"].values[m]
+    y_heavy = strat["y"].values[-1, m][fl == 0]
+    assert np.quantile(y_heavy, 0.99) < 0.125 + 0.02
