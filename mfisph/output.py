@@ -124,7 +124,7 @@ class TrajectoryWriter:
             var.units = units
             var.coordinates = "time particle"
         fg = ds.createVariable("flags", "i1", ("time", "particle"), zlib=True, complevel=1,
-                               chunksizes=(1, n), fill_value=np.int8(-1))
+                               chunksizes=(1, n), fill_value=False)
         fg.long_name = "free-surface (paper 4.2) and interface (paper 4.3) particles"
         fg.flag_masks = np.array([1, 2], dtype=np.int8)
         fg.flag_meanings = FLAG_MEANINGS
