@@ -76,6 +76,10 @@ class Numerics:
     position_update : str
         ``"central"``: r(t+dt) = r + (u + u(t+dt))/2 dt, the paper's eq 9; ``"projected"``:
         r(t+dt) = r + u(t+dt) dt, the positions whose density the PPE corrected.
+    density_reinit : float
+        With the continuity source, the fraction of the gap between the integrated and the
+        summed number density closed each step where the support is full. 0 disables.
+        Default 0.02.
     ppe_source : str
         Right-hand side of the PPE: ``"density"`` (the paper's eq 7), ``"divergence"``
         (div u*/dt) or ``"mixed"`` (divergence plus ``density_relaxation`` times the
@@ -127,6 +131,7 @@ class Numerics:
     wall_pressure: str = "mirror"
     pressure_gradient: str = "volume_symmetric"
     ppe_laplacian: str = "eq12"
+    density_reinit: float = 0.02
     position_update: str = "central"
     ppe_blend: float = 0.1
     ppe_source: str = "continuity"

@@ -293,7 +293,19 @@ class Model:
             vel_u[nf:] = 0.0
             vel_v[nf:] = 0.0
             div = velocity_divergence(*nb, *geom[:2], geom[3], ps.vol, vel_u, vel_v)
-            self.n_int = self.n_int * (1.0 - dt * div)
+            n_new = self.n_int * (1.0 - dt * div)
+            beta = num.density_reinit
+            if beta > 0.0:
+                # pull the integrated density towards the summed one where the support is
+                # full (no free-surface particle among the neighbours), so that integration
+                # errors cannot build up a spurious pressure over a long run
+                off, nbr = nb
+                owners = np.repeat(np.arange(ps.n), np.diff(off))
+                near = surface.copy()
+                near[owners[surface[nbr]]] = True
+                full = ~near
+                n_new[full] += beta * (n_star[full] - n_new[full])
+            self.n_int = n_new
             self.n_int[surface] = self.n0
             self.n_int[ps.kind == KIND_DUMMY] = self.n0
         if num.shifting > 0.0:

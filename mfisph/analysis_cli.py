@@ -1,0 +1,59 @@
+"""``mfisph analyse ...`` and ``mfisph figure ...``: the thin commands the pipeline calls."""
+
+from __future__ import annotations
+
+
+def _analyse(args):
+    from . import products
+
+    if args.what == "front":
+        products.make_front(args.traj, args.out)
+    elif args.what == "profiles":
+        products.make_profiles(args.traj, args.out, args.times)
+    elif args.what == "fields":
+        products.make_fields(args.traj, args.out, args.times, cell=args.cell)
+    elif args.what == "energy":
+        products.make_energy(args.traj, args.out)
+    return 0
+
+
+FIGURES = {
+    "fig1": ("fig_interface_profiles", "profile files"),
+    "fig2": ("fig_velocity_fields", "field files"),
+    "fig3": ("fig_pressure", "field file, profile file"),
+    "fig4": ("fig_eddy_viscosity", "field file, profile file"),
+    "fig5": ("fig_no_turbulence", "trajectory (off), profile file (on)"),
+    "fig6": ("fig_ramp_setup", "trajectory"),
+    "fig7": ("fig_ramp_snapshots", "trajectory"),
+    "fig8": ("fig_ramp_velocity", "field file"),
+    "front": ("fig_front", "front files"),
+    "energy": ("fig_energy", "energy files"),
+    "animation": ("animation", "trajectory"),
+}
+_LISTS = {"fig1", "fig2", "front", "energy"}
+
+
+def _figure(args):
+    from . import figures
+
+    fn = getattr(figures, FIGURES[args.name][0])
+    if args.name in _LISTS:
+        fn(args.inputs, args.out)
+    else:
+        fn(*args.inputs, args.out)
+    return 0
+
+
+def add_commands(sub):
+    pa = sub.add_parser("analyse", help="derive a CF NetCDF product from a trajectory")
+    pa.add_argument("what", choices=("front", "profiles", "fields", "energy"))
+    pa.add_argument("traj", help="trajectory NetCDF written by mfisph run")
+    pa.add_argument("--out", required=True)
+    pa.add_argument("--times", type=float, nargs="+", default=[1.08, 2.155])
+    pa.add_argument("--cell", type=float, help="grid cell for fields, m (default max(dx, 0.01))")
+    pa.set_defaults(handler=_analyse)
+    pf = sub.add_parser("figure", help="draw one figure (PNG + PDF)")
+    pf.add_argument("name", choices=sorted(FIGURES))
+    pf.add_argument("inputs", nargs="+")
+    pf.add_argument("--out", required=True)
+    pf.set_defaults(handler=_figure)

@@ -1,0 +1,284 @@
+"""Figure panels mirroring Pu et al. (2016) Figs 1-8, plus the front and energy plots.
+
+Every function takes input file paths and an output PNG path and also writes a PDF beside
+it. Axes in metres with equal aspect; colour bars carry units.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import xarray as xr  # noqa: E402
+
+from .output import open_trajectory  # noqa: E402
+
+FRONT_THEORY = {  # references.md section 2 (dense-front speed, m/s)
+    "Fr = 1/2, heavy g'": 0.376,
+    "Fr = 1/2, light g'": 0.429,
+    "two-layer model": 0.446,
+}
+FLUID_COLOURS = ["#2b6cb0", "#e53e3e", "#38a169", "#d69e2e", "#805ad5"]
+
+
+def _save(fig, out):
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=150, bbox_inches="tight")
+    fig.savefig(out.with_suffix(".pdf"), bbox_inches="tight")
+    plt.close(fig)
+
+
+def _label(ds):
+    turb = "SPS on" if ds.attrs.get("turbulence_model", "none") != "none" else "no turbulence"
+    return f"dx = {float(ds.attrs['dx']):g} m, {turb}"
+
+
+def _walls(ax, ds, k=0):
+    m = ds["kind"].values > 0
+    ax.scatter(ds["x"].values[k][m], ds["y"].values[k][m], s=0.6, c="0.55", lw=0)
+
+
+def _frame(ds, t):
+    return int(np.argmin(np.abs(ds["time"].values - t)))
+
+
+def _tank(ax, ds, ymax=None):
+    ax.set_aspect("equal")
+    ax.set_xlim(float(ds.attrs["tank_xmin"]), float(ds.attrs["tank_xmax"]))
+    fy = ds["y"].values[0][ds["kind"].values == 0]
+    ax.set_ylim(float(ds.attrs["tank_ymin"]) * 0.3, ymax or float(fy.max()) * 1.35)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+
+
+def fig_interface_profiles(profile_files, out, times=(1.08, 2.155)):
+    """Fig 1: heavy-fluid interface profiles per resolution at the paper's times."""
+    fig, axs = plt.subplots(len(times), 1, figsize=(7.5, 2.4 * len(times)), sharex=True)
+    axs = np.atleast_1d(axs)
+    for f in profile_files:
+        p = xr.open_dataset(f, decode_times=False)
+        for ax, t in zip(axs, times):
+            k = int(np.argmin(np.abs(p["time"].values - t)))
+            ax.plot(p["x"], p["interface_height"][k], lw=1.6,
+                    label=f"dx = {float(p.attrs['dx']):g} m")
+            ax.plot(p["x"], p["surface_height"][k], lw=0.8, ls=":", color=ax.lines[-1].get_color())
+        p.close()
+    for ax, t in zip(axs, times):
+        ax.set_title(f"t = {t:g} s (solid: interface, dotted: free surface)", fontsize=9)
+        ax.set_ylabel("height (m)")
+        ax.set_ylim(0, 0.3)
+        ax.set_aspect("equal")
+        ax.grid(alpha=0.3)
+    axs[0].legend(fontsize=8, loc="upper right")
+    axs[-1].set_xlabel("x (m)")
+    _save(fig, out)
+
+
+def _field_panel(ax, fld, k, name, cmap, vmin=None, vmax=None, quiver=False, label=""):
+    X, Y = np.meshgrid(fld["x"].values, fld["y"].values)
+    Z = fld[name].values[k]
+    pc = ax.pcolormesh(X, Y, Z, cmap=cmap, vmin=vmin, vmax=vmax, shading="auto")
+    if quiver:
+        step = max(1, len(fld["x"]) // 40)
+        ax.quiver(X[::step, ::step], Y[::step, ::step], fld["u"].values[k][::step, ::step],
+                  fld["v"].values[k][::step, ::step], color="k", scale=8, width=0.002)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    cb = plt.colorbar(pc, ax=ax, shrink=0.8, pad=0.01)
+    cb.set_label(label)
+    return pc
+
+
+def fig_velocity_fields(field_files, out, times=(1.08, 2.155)):
+    """Fig 2 (a, b, c): speed and velocity vectors per resolution at both times."""
+    n = len(field_files)
+    fig, axs = plt.subplots(n * len(times), 1, figsize=(7.5, 2.1 * n * len(times)))
+    axs = np.atleast_1d(axs)
+    i = 0
+    for f in field_files:
+        fld = xr.open_dataset(f, decode_times=False)
+        for t in times:
+            k = int(np.argmin(np.abs(fld["time"].values - t)))
+            _field_panel(axs[i], fld, k, "speed", "viridis", 0, 0.5, quiver=True,
+                         label="speed (m/s)")
+            axs[i].set_title(f"({'abc'[i // len(times)]}) dx = {float(fld.attrs['dx']):g} m,"
+                             f" t = {t:g} s, max {np.nanmax(fld['speed'].values[k]):.2f} m/s",
+                             fontsize=9)
+            i += 1
+        fld.close()
+    fig.tight_layout()
+    _save(fig, out)
+
+
+def _interface_line(ax, prof_file, t, **kw):
+    p = xr.open_dataset(prof_file, decode_times=False)
+    k = int(np.argmin(np.abs(p["time"].values - t)))
+    ax.plot(p["x"], p["interface_height"][k], **({"color": "k", "lw": 1.8} | kw))
+    p.close()
+
+
+def fig_pressure(field_file, profile_file, out, times=(1.08, 2.155)):
+    """Fig 3: p/(rho_w g) with the interface profile."""
+    fld = xr.open_dataset(field_file, decode_times=False)
+    fig, axs = plt.subplots(len(times), 1, figsize=(7.5, 2.3 * len(times)))
+    for ax, t in zip(np.atleast_1d(axs), times):
+        k = int(np.argmin(np.abs(fld["time"].values - t)))
+        _field_panel(ax, fld, k, "p_norm", "cividis", 0, 0.33, label="p / (rho_w g) (m)")
+        X, Y = np.meshgrid(fld["x"].values, fld["y"].values)
+        ax.contour(X, Y, fld["p_norm"].values[k], levels=np.arange(0.025, 0.35, 0.025),
+                   colors="w", linewidths=0.5)
+        _interface_line(ax, profile_file, t)
+        ax.set_title(f"pressure, {_label(fld)}, t = {t:g} s", fontsize=9)
+    fld.close()
+    fig.tight_layout()
+    _save(fig, out)
+
+
+def fig_eddy_viscosity(field_file, profile_file, out, times=(1.08, 2.155)):
+    """Fig 4: nu_T / nu."""
+    fld = xr.open_dataset(field_file, decode_times=False)
+    fig, axs = plt.subplots(len(times), 1, figsize=(7.5, 2.3 * len(times)))
+    for ax, t in zip(np.atleast_1d(axs), times):
+        k = int(np.argmin(np.abs(fld["time"].values - t)))
+        if "nu_ratio" in fld:
+            _field_panel(ax, fld, k, "nu_ratio", "magma", 0, None, label="nu_T / nu")
+            ax.set_title(f"eddy viscosity, {_label(fld)}, t = {t:g} s, max "
+                         f"{np.nanmax(fld['nu_ratio'].values[k]):.0f}", fontsize=9)
+        _interface_line(ax, profile_file, t, color="c")
+    fld.close()
+    fig.tight_layout()
+    _save(fig, out)
+
+
+def _particles(ax, ds, k, size=2.0):
+    m = ds["kind"].values == 0
+    fl = ds["fluid"].values[m]
+    names = ds["fluid"].attrs["flag_meanings"].split()[1:]
+    for f in np.unique(fl):
+        s = fl == f
+        ax.scatter(ds["x"].values[k][m][s], ds["y"].values[k][m][s], s=size, lw=0,
+                   c=FLUID_COLOURS[int(f) % len(FLUID_COLOURS)], label=names[int(f)])
+    _walls(ax, ds, k)
+
+
+def fig_no_turbulence(traj_off, profile_on, out, times=(1.08, 2.155)):
+    """Fig 5: particle snapshots without turbulence, the turbulent interface overlaid."""
+    ds = open_trajectory(traj_off)
+    fig, axs = plt.subplots(len(times), 1, figsize=(7.5, 2.3 * len(times)))
+    for ax, t in zip(np.atleast_1d(axs), times):
+        k = _frame(ds, t)
+        _particles(ax, ds, k)
+        _interface_line(ax, profile_on, t, color="r", lw=1.5, label="interface, SPS on")
+        _tank(ax, ds)
+        ax.set_title(f"{_label(ds)}, t = {float(ds['time'].values[k]):.3f} s", fontsize=9)
+    np.atleast_1d(axs)[0].legend(fontsize=7, loc="upper right", markerscale=3)
+    ds.close()
+    fig.tight_layout()
+    _save(fig, out)
+
+
+def fig_ramp_setup(traj, out):
+    """Fig 6: the ramp tank and its three fluids at t = 0."""
+    ds = open_trajectory(traj)
+    fig, ax = plt.subplots(figsize=(9, 2.8))
+    _particles(ax, ds, 0, size=1.5)
+    _tank(ax, ds, ymax=0.7)
+    ax.set_title(f"ramp set-up, {int((ds['kind'].values == 0).sum())} fluid particles, "
+                 f"dx = {float(ds.attrs['dx']):g} m", fontsize=9)
+    ax.legend(fontsize=7, loc="upper right", markerscale=4)
+    ds.close()
+    _save(fig, out)
+
+
+def fig_ramp_snapshots(traj, out, times=(3.0, 3.4)):
+    """Fig 7: ramp particle snapshots."""
+    ds = open_trajectory(traj)
+    fig, axs = plt.subplots(len(times), 1, figsize=(9, 2.6 * len(times)))
+    for ax, t in zip(np.atleast_1d(axs), times):
+        k = _frame(ds, t)
+        _particles(ax, ds, k, size=1.5)
+        _tank(ax, ds, ymax=0.7)
+        ax.set_title(f"{_label(ds)}, t = {float(ds['time'].values[k]):.2f} s", fontsize=9)
+    np.atleast_1d(axs)[0].legend(fontsize=7, loc="upper right", markerscale=4)
+    ds.close()
+    fig.tight_layout()
+    _save(fig, out)
+
+
+def fig_ramp_velocity(field_file, out, times=(3.0, 3.4)):
+    """Fig 8: ramp velocity fields."""
+    fld = xr.open_dataset(field_file, decode_times=False)
+    fig, axs = plt.subplots(len(times), 1, figsize=(9, 2.6 * len(times)))
+    for ax, t in zip(np.atleast_1d(axs), times):
+        k = int(np.argmin(np.abs(fld["time"].values - t)))
+        _field_panel(ax, fld, k, "speed", "viridis", 0, 0.4, quiver=True, label="speed (m/s)")
+        ax.set_title(f"ramp velocity, {_label(fld)}, t = {t:g} s", fontsize=9)
+    fld.close()
+    fig.tight_layout()
+    _save(fig, out)
+
+
+def fig_front(front_files, out):
+    """Front position against time for every run, with the published front speeds."""
+    fig, ax = plt.subplots(figsize=(6.5, 4))
+    for f in front_files:
+        d = xr.open_dataset(f, decode_times=False)
+        turb = "on" if d.attrs.get("turbulence_model", "none") != "none" else "off"
+        ax.plot(d["time"], d["front_x"], lw=1.5,
+                label=f"dx = {float(d.attrs['dx']):g} m, SPS {turb}")
+        d.close()
+    t = np.linspace(0, 2.2, 50)
+    for (name, c), ls in zip(FRONT_THEORY.items(), ("--", "-.", ":")):
+        ax.plot(t, 0.25 + c * t, "k", ls=ls, lw=0.8, label=f"{name}: {c} m/s")
+    ax.axhline(1.0, color="0.5", lw=0.8)
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("dense-front position (m)")
+    ax.set_ylim(0.2, 1.05)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    _save(fig, out)
+
+
+def fig_energy(energy_files, out):
+    """Kinetic, potential and dissipated energy against time for every run."""
+    fig, ax = plt.subplots(figsize=(6.5, 4))
+    for f in energy_files:
+        d = xr.open_dataset(f, decode_times=False)
+        lab = f"dx = {float(d.attrs['dx']):g} m"
+        ln = ax.plot(d["time"], d["kinetic_energy"], lw=1.4, label=f"kinetic, {lab}")[0]
+        ax.plot(d["time"], d["potential_energy"], lw=1.0, ls="--", color=ln.get_color())
+        ax.plot(d["time"], d["dissipated_energy"], lw=1.0, ls=":", color=ln.get_color())
+        d.close()
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("energy per unit width (J/m)")
+    ax.set_title("solid: kinetic; dashed: potential - initial; dotted: dissipated", fontsize=9)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    _save(fig, out)
+
+
+def animation(traj, out, fps=12):
+    """GIF of the particles, coloured by fluid."""
+    from matplotlib.animation import FuncAnimation, PillowWriter
+
+    ds = open_trajectory(traj)
+    fig, ax = plt.subplots(figsize=(7.5, 2.6))
+    ks = range(ds.sizes["time"])
+
+    def draw(k):
+        ax.clear()
+        _particles(ax, ds, k)
+        _tank(ax, ds)
+        ax.set_title(f"{_label(ds)}, t = {float(ds['time'].values[k]):.2f} s", fontsize=9)
+
+    anim = FuncAnimation(fig, draw, frames=ks)
+    Path(out).parent.mkdir(parents=True, exist_ok=True)
+    anim.save(out, writer=PillowWriter(fps=fps), dpi=80)
+    plt.close(fig)
+    ds.close()

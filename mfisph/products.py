@@ -1,0 +1,200 @@
+"""Derived CF NetCDF products of a trajectory: front series, profiles, gridded fields, energy.
+
+Each ``make_*`` function reads one trajectory and writes one small CF-1.11 file atomically
+(``.partial`` then rename). The pipeline calls them through ``mfisph analyse``.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import os
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from . import __version__
+from .analysis import energy_budget, front_series, grid_fields, heavy_thickness
+from .defaults import NU_WATER
+from .output import TIME_UNITS, open_trajectory
+
+RHO_W = 1000.0
+G = 9.81
+
+
+def _attrs(src: xr.Dataset, title: str) -> dict:
+    now = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+    keep = {k: v for k, v in src.attrs.items() if k.startswith(("numerics_", "dx", "scene",
+                                                                 "turbulence", "smagorinsky",
+                                                                 "fluid_"))}
+    keep.update({
+        "Conventions": "CF-1.11",
+        "title": title,
+        "institution": "mfisph",
+        "source": f"mfisph {__version__}",
+        "history": f"{now} derived by mfisph {__version__} from a trajectory of scene "
+                   f"{src.attrs.get('scene', '')}",
+        "references": src.attrs.get("references", ""),
+    })
+    return keep
+
+
+def _time_coord(t):
+    return xr.DataArray(np.asarray(t, dtype=float), dims="time",
+                        attrs={"standard_name": "time", "units": TIME_UNITS,
+                               "calendar": "standard", "axis": "T",
+                               "long_name": "simulated time since release"})
+
+
+def _write(ds: xr.Dataset, out):
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(out.name + ".partial")
+    enc = {v: {"_FillValue": None} for v in ds.coords}
+    for v in ds.data_vars:
+        if ds[v].dtype.kind == "f":
+            enc[v] = {"_FillValue": np.float32(np.nan) if ds[v].dtype == np.float32
+                      else np.nan, "zlib": True, "complevel": 1}
+    ds.to_netcdf(tmp, encoding=enc, format="NETCDF4")
+    os.replace(tmp, out)
+
+
+def _frames(ds, times):
+    t = ds["time"].values
+    return [int(np.argmin(np.abs(t - s))) for s in times]
+
+
+def make_front(traj, out, heavy=0):
+    """Dense-front position against time."""
+    ds = open_trajectory(traj)
+    xf = front_series(ds, heavy=heavy)
+    res = xr.Dataset(
+        {"front_x": ("time", xf, {"long_name": "dense-front position (99.5 % quantile of the "
+                                  "x of heavy-fluid particles)", "units": "m",
+                                  "standard_name": "projection_x_coordinate"})},
+        coords={"time": _time_coord(ds["time"].values)},
+        attrs=_attrs(ds, "Dense-front position of an mfisph run") | {"featureType":
+                                                                      "timeSeries"})
+    res["run"] = xr.DataArray(np.array(0, dtype=np.int32),
+                              attrs={"cf_role": "timeseries_id", "long_name": "run"})
+    res["front_x"].attrs["coordinates"] = "run"
+    _write(res, out)
+    ds.close()
+
+
+def make_profiles(traj, out, times, heavy=0, bins=None):
+    """Heavy-fluid thickness (interface height) and free-surface height along x."""
+    ds = open_trajectory(traj)
+    dx = float(ds.attrs["dx"])
+    x0, x1 = float(ds.attrs["tank_xmin"]), float(ds.attrs["tank_xmax"])
+    fluid_x = ds["x"].values[0][ds["kind"].values == 0]
+    lo, hi = float(fluid_x.min()) - 0.5 * dx, float(fluid_x.max()) + 0.5 * dx
+    nb = bins or max(10, int(round((hi - lo) / (2 * dx))))
+    edges = np.linspace(lo, hi, nb + 1)
+    xc = 0.5 * (edges[1:] + edges[:-1])
+    ks = _frames(ds, times)
+    fl = ds["fluid"].values
+    kind = ds["kind"].values
+    thick = np.empty((len(ks), nb))
+    surf = np.empty((len(ks), nb))
+    for i, k in enumerate(ks):
+        x, y = ds["x"].values[k], ds["y"].values[k]
+        thick[i] = heavy_thickness(x, y, fl, kind, heavy, edges, dx)
+        m = kind == 0
+        idx = np.digitize(x[m], edges) - 1
+        ym = y[m]
+        for b in range(nb):
+            sel = ym[idx == b]
+            surf[i, b] = (np.quantile(sel, 0.9) + 0.5 * dx) if sel.size else np.nan
+    res = xr.Dataset(
+        {"interface_height": (("time", "x"), thick,
+                              {"long_name": "heavy-fluid thickness (area of heavy particles "
+                               "per unit length): the interface height", "units": "m"}),
+         "surface_height": (("time", "x"), surf,
+                            {"long_name": "free-surface height (90 % quantile of particle "
+                             "heights + dx/2)", "units": "m"})},
+        coords={"time": _time_coord(np.asarray(ds["time"].values)[ks]),
+                "x": ("x", xc, {"standard_name": "projection_x_coordinate", "units": "m",
+                                "axis": "X", "long_name": "x"})},
+        attrs=_attrs(ds, "Interface and free-surface profiles of an mfisph run"))
+    _ = (x0, x1)
+    _write(res, out)
+    ds.close()
+
+
+def make_fields(traj, out, times, cell=None):
+    """u, v, speed, p/(rho_w g) and nu_T/nu on a regular grid by SPH interpolation."""
+    ds = open_trajectory(traj)
+    dx = float(ds.attrs["dx"])
+    h = float(ds.attrs["h"])
+    cell = cell or max(dx, 0.01)
+    x0, x1 = float(ds.attrs["tank_xmin"]), float(ds.attrs["tank_xmax"])
+    m0 = ds["kind"].values == 0
+    fx = ds["x"].values[0][m0]
+    fy = ds["y"].values[0][m0]
+    xa, xb = float(fx.min()) - 0.5 * dx, float(fx.max()) + 0.5 * dx
+    ya, yb = 0.0, float(fy.max()) + 0.1
+    xe = np.arange(xa, xb + 1e-9, cell)
+    ye = np.arange(ya, yb + 1e-9, cell)
+    ks = _frames(ds, times)
+    kernel = str(ds.attrs.get("numerics_kernel", "wendland_c2"))
+    names = ["u", "v", "speed", "p_norm"] + (["nu_ratio"] if "nu_t" in ds else [])
+    data = {n: [] for n in names}
+    for k in ks:
+        x, y = ds["x"].values[k][m0], ds["y"].values[k][m0]
+        vals = {"u": ds["u"].values[k][m0].astype(float),
+                "v": ds["v"].values[k][m0].astype(float),
+                "p_norm": ds["p"].values[k][m0].astype(float) / (RHO_W * G)}
+        if "nu_t" in ds:
+            vals["nu_ratio"] = ds["nu_t"].values[k][m0].astype(float) / NU_WATER
+        vol = np.full(x.shape, dx * dx)
+        xc, yc, f = grid_fields(x, y, vals, vol, h, xe, ye, kernel=kernel)
+        f["speed"] = np.hypot(f["u"], f["v"])
+        for n in names:
+            data[n].append(f[n])
+    meta = {
+        "u": ("sea_water_x_velocity", "velocity along x", "m s-1"),
+        "v": ("upward_sea_water_velocity", "upward velocity", "m s-1"),
+        "speed": ("sea_water_speed", "speed", "m s-1"),
+        "p_norm": (None, "pressure normalised by rho_w g (rho_w = 1000 kg m-3)", "m"),
+        "nu_ratio": (None, "eddy viscosity over the laminar viscosity of water "
+                     "(1e-6 m2 s-1)", "1"),
+    }
+    vars_ = {}
+    for n in names:
+        std, long, units = meta[n]
+        a = {"long_name": long, "units": units}
+        if std:
+            a["standard_name"] = std
+        vars_[n] = (("time", "y", "x"), np.asarray(data[n], dtype=np.float32), a)
+    res = xr.Dataset(
+        vars_,
+        coords={"time": _time_coord(np.asarray(ds["time"].values)[ks]),
+                "x": ("x", xc, {"standard_name": "projection_x_coordinate", "units": "m",
+                                "axis": "X"}),
+                "y": ("y", yc, {"standard_name": "projection_y_coordinate", "units": "m",
+                                "axis": "Y"})},
+        attrs=_attrs(ds, "Particle fields of an mfisph run interpolated to a grid")
+        | {"grid_cell_m": cell, "interpolation": "Shepard-normalised SPH sum with the "
+           "solver's kernel; cells with kernel sum < 0.5 are outside the fluid (NaN)"})
+    _ = (x0, x1)
+    _write(res, out)
+    ds.close()
+
+
+def make_energy(traj, out):
+    """Kinetic, potential (relative to t = 0) and dissipated energy per unit width."""
+    ds = open_trajectory(traj)
+    ek, ep, lost = energy_budget(ds)
+    res = xr.Dataset(
+        {"kinetic_energy": ("time", ek, {"long_name": "kinetic energy of the fluid per unit "
+                                         "width", "units": "J m-1"}),
+         "potential_energy": ("time", ep, {"long_name": "potential energy relative to the "
+                                           "initial state, per unit width", "units": "J m-1"}),
+         "dissipated_energy": ("time", lost, {"long_name": "mechanical energy lost "
+                                              "(-(E_k + E_p)), per unit width",
+                                              "units": "J m-1"})},
+        coords={"time": _time_coord(ds["time"].values)},
+        attrs=_attrs(ds, "Energy budget of an mfisph run"))
+    _write(res, out)
+    ds.close()
