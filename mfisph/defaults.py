@@ -79,7 +79,7 @@ class Numerics:
     density_reinit : float
         With the continuity source, the fraction of the gap between the integrated and the
         summed number density closed each step where the support is full. 0 disables.
-        Default 0.02.
+        Default 0 (0.02 halved the still-tank pressure error but doubled the spurious velocity of the stratified tank).
     ppe_source : str
         Right-hand side of the PPE: ``"density"`` (the paper's eq 7), ``"divergence"``
         (div u*/dt) or ``"mixed"`` (divergence plus ``density_relaxation`` times the
@@ -131,7 +131,7 @@ class Numerics:
     wall_pressure: str = "mirror"
     pressure_gradient: str = "volume_symmetric"
     ppe_laplacian: str = "eq12"
-    density_reinit: float = 0.02
+    density_reinit: float = 0.0
     position_update: str = "central"
     ppe_blend: float = 0.1
     ppe_source: str = "continuity"
