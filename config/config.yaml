@@ -1,0 +1,18 @@
+# The paper's runs (Pu et al. 2016). Every run is a row: scene x dx x turbulence.
+# `snakemake -j2` makes everything; `snakemake -j2 --configfile config/ci.yaml` the same DAG
+# at reduced resolution.
+results: results
+lock_times: [1.08, 2.155]        # the paper's snapshots (Figs 1-5)
+ramp_times: [3.0, 3.4]           # Figs 7-8
+runs:
+  - {name: le_dx0.02_on,  scene: lock_exchange,    dx: 0.02,  turbulence: "on"}
+  - {name: le_dx0.01_on,  scene: lock_exchange,    dx: 0.01,  turbulence: "on"}
+  - {name: le_dx0.005_on, scene: lock_exchange,    dx: 0.005, turbulence: "on"}
+  - {name: le_dx0.01_off, scene: lock_exchange,    dx: 0.01,  turbulence: "off"}
+  - {name: ramp_dx0.01_on, scene: ramp_three_fluid, dx: 0.01, turbulence: "on"}
+# which runs feed which figure
+figures:
+  resolutions: [le_dx0.02_on, le_dx0.01_on, le_dx0.005_on]   # Figs 1, 2
+  reference: le_dx0.01_on                                    # Figs 3, 4, 5 (overlay), GIF
+  no_turbulence: le_dx0.01_off                               # Fig 5
+  ramp: ramp_dx0.01_on                                       # Figs 6-8

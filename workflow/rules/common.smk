@@ -1,0 +1,27 @@
+import math
+
+
+def run_cfg(wildcards):
+    return RUNS[wildcards.run]
+
+
+def traj(run):
+    return f"{RES}/runs/{run}.nc"
+
+
+def run_threads(run):
+    return 1
+
+
+def run_minutes(run):
+    """Honest runtime estimate from the measured ~3e4 particle-steps/s at dx = 0.01."""
+    r = RUNS[run]
+    scale = (0.01 / r["dx"]) ** 3
+    return max(2, int(math.ceil(6 * scale * (r.get("t_end", 2.5) / 2.155))))
+
+
+def figures_all():
+    names = ["fig1_interface_profiles", "fig2_velocity_fields", "fig3_pressure",
+             "fig4_eddy_viscosity", "fig5_no_turbulence", "fig6_ramp_setup",
+             "fig7_ramp_snapshots", "fig8_ramp_velocity", "front_position", "energy_budget"]
+    return [f"{RES}/figures/{n}.png" for n in names] + [f"{RES}/figures/lock_exchange.gif"]

@@ -1,0 +1,30 @@
+def scene_of(wildcards):
+    return f"config/scenes/{RUNS[wildcards.run]['scene']}.yaml"
+
+
+rule simulate:
+    """One solver run (scene x dx x turbulence) -> CF trajectory NetCDF.
+
+    A killed job leaves <out>.partial and a checkpoint; rerunning `snakemake` (which marks the
+    output incomplete and reschedules it) resumes from the checkpoint.
+    """
+    input:
+        scene=scene_of,
+    output:
+        f"{RES}/runs/{{run}}.nc",
+    log:
+        f"{RES}/logs/simulate/{{run}}.log",
+    wildcard_constraints:
+        run="[A-Za-z0-9_.-]+",
+    params:
+        dx=lambda w: RUNS[w.run]["dx"],
+        turbulence=lambda w: RUNS[w.run]["turbulence"],
+        t_end=lambda w: (f"--t-end {RUNS[w.run]['t_end']}" if "t_end" in RUNS[w.run] else ""),
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=lambda w: run_minutes(w.run),
+    shell:
+        "NUMBA_NUM_THREADS={threads} mfisph run {input.scene} --dx {params.dx} "
+        "--turbulence {params.turbulence} {params.t_end} --out {output} "
+        "--progress on 2> {log}"

@@ -1,0 +1,31 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+description: mfisph pipeline configuration
+type: object
+required: [results, runs, figures, lock_times, ramp_times]
+additionalProperties: false
+properties:
+  results: {type: string, minLength: 1}
+  lock_times: {type: array, minItems: 1, items: {type: number, exclusiveMinimum: 0}}
+  ramp_times: {type: array, minItems: 1, items: {type: number, exclusiveMinimum: 0}}
+  runs:
+    type: array
+    minItems: 1
+    items:
+      type: object
+      required: [name, scene, dx, turbulence]
+      additionalProperties: false
+      properties:
+        name: {type: string, pattern: "^[A-Za-z0-9_.-]+$"}
+        scene: {type: string, pattern: "^[A-Za-z0-9_.-]+$"}
+        dx: {type: number, exclusiveMinimum: 0, maximum: 0.1}
+        turbulence: {enum: ["on", "off"]}
+        t_end: {type: number, exclusiveMinimum: 0}
+  figures:
+    type: object
+    required: [resolutions, reference, no_turbulence, ramp]
+    additionalProperties: false
+    properties:
+      resolutions: {type: array, minItems: 1, items: {type: string}}
+      reference: {type: string}
+      no_turbulence: {type: string}
+      ramp: {type: string}
