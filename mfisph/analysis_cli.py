@@ -34,13 +34,18 @@ _LISTS = {"fig1", "fig2", "front", "energy"}
 
 
 def _figure(args):
+    import inspect
+
     from . import figures
 
     fn = getattr(figures, FIGURES[args.name][0])
+    kw = {}
+    if args.times and "times" in inspect.signature(fn).parameters:
+        kw["times"] = tuple(args.times)
     if args.name in _LISTS:
-        fn(args.inputs, args.out)
+        fn(args.inputs, args.out, **kw)
     else:
-        fn(*args.inputs, args.out)
+        fn(*args.inputs, args.out, **kw)
     return 0
 
 
@@ -56,4 +61,5 @@ def add_commands(sub):
     pf.add_argument("name", choices=sorted(FIGURES))
     pf.add_argument("inputs", nargs="+")
     pf.add_argument("--out", required=True)
+    pf.add_argument("--times", type=float, nargs="+", help="snapshot times, s")
     pf.set_defaults(handler=_figure)

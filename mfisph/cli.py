@@ -82,8 +82,8 @@ def cmd_run(args):
 
 
 def cmd_info(args):
-    from .scene import load_scene
     from .integrator import Model
+    from .scene import load_scene
 
     scene = load_scene(args.scene).with_run_options(dx=args.dx)
     m = Model.from_scene(scene)

@@ -27,11 +27,13 @@ class Numerics:
         Smoothing length h in units of the particle spacing; the support radius is 2h.
         Default 1.3 (20 neighbours on the starting lattice).
     cfl : float
-        Advective time-step factor: dt <= cfl * h / max|u|. Default 0.1: 0.2 let the dx = 0.01 lock exchange diverge at t = 0.48 s.
+        Advective time-step factor: dt <= cfl * h / max|u|. Default 0.1: 0.2 let the
+        dx = 0.01 lock exchange diverge at t = 0.48 s.
     visc_factor : float
         Viscous limit dt <= visc_factor * h^2 / max(nu + nu_t). Default 0.125.
     force_factor : float
-        Body-force limit dt <= force_factor * sqrt(h / |g|). Default 0.125 (0.25 let a still tank at dx = 0.01 go unstable).
+        Body-force limit dt <= force_factor * sqrt(h / |g|). Default 0.125 (0.25 let a
+        still tank at dx = 0.01 go unstable).
     dt_max : float
         Hard cap on the step, s. Default 0.01.
     dt_min : float
@@ -79,7 +81,8 @@ class Numerics:
     density_reinit : float
         With the continuity source, the fraction of the gap between the integrated and the
         summed number density closed each step where the support is full. 0 disables.
-        Default 0 (0.02 halved the still-tank pressure error but doubled the spurious velocity of the stratified tank).
+        Default 0 (0.02 halved the still-tank pressure error but doubled the spurious
+        velocity of the stratified tank).
     ppe_source : str
         Right-hand side of the PPE: ``"density"`` (the paper's eq 7), ``"divergence"``
         (div u*/dt) or ``"mixed"`` (divergence plus ``density_relaxation`` times the

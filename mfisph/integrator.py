@@ -30,8 +30,8 @@ from .operators import (
     number_density,
     pair_geometry,
     pressure_acceleration,
-    shifting_displacement,
     shepard_fluid_density,
+    shifting_displacement,
     velocity_divergence,
     viscous_acceleration,
 )
@@ -410,7 +410,8 @@ class Model:
         (eq 4) is extrapolated onto each wall particle (Shepard average) and its dummies get
         P_d = P_w + rho_w (r_d - r_w) . a*_w, the discrete dP/dn = rho a*.n of Adami et al.
         (2012); at rest a* = g and this is hydrostatic. (Including u/dt in a*, to cancel the
-        normal velocity in one step, turned velocity noise at the bed into pressure spikes.) The source then sees the extrapolated u* on the
+        normal velocity in one step, turned velocity noise at the bed into pressure
+        spikes.) The source then sees the extrapolated u* on the
         solids, so the wall is not counted twice. ``hydrostatic``: a* = g. ``mirror``:
         P_d = P_w and solids at rest (Shao & Lo 2003).
         """

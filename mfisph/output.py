@@ -207,5 +207,6 @@ def open_trajectory(path):
     missing = [v for v in ("x", "y", "u", "v", "p", "kind", "fluid") if v not in ds]
     if missing or ds.attrs.get("featureType") != "trajectory":
         ds.close()
-        raise ValueError(f"{p}: not an mfisph trajectory file (missing {', '.join(missing) or 'featureType'})")
+        what = ", ".join(missing) or "featureType"
+        raise ValueError(f"{p}: not an mfisph trajectory file (missing {what})")
     return ds

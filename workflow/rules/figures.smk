@@ -12,8 +12,10 @@ rule fig1:
                category="Lock exchange"),
     log:
         f"{LOGF}/fig1.log",
+    params:
+        t=" ".join(map(str, LT)),
     shell:
-        "mfisph figure fig1 {input} --out {output} 2> {log}"
+        "mfisph figure fig1 {input} --times {params.t} --out {output} 2> {log}"
 
 
 rule fig2:
@@ -24,8 +26,10 @@ rule fig2:
                category="Lock exchange"),
     log:
         f"{LOGF}/fig2.log",
+    params:
+        t=" ".join(map(str, LT)),
     shell:
-        "mfisph figure fig2 {input} --out {output} 2> {log}"
+        "mfisph figure fig2 {input} --times {params.t} --out {output} 2> {log}"
 
 
 rule fig3:
@@ -36,8 +40,10 @@ rule fig3:
         report(f"{F}/fig3_pressure.png", caption="../report/fig3.rst", category="Lock exchange"),
     log:
         f"{LOGF}/fig3.log",
+    params:
+        t=" ".join(map(str, LT)),
     shell:
-        "mfisph figure fig3 {input.fields} {input.prof} --out {output} 2> {log}"
+        "mfisph figure fig3 {input.fields} {input.prof} --times {params.t} --out {output} 2> {log}"
 
 
 rule fig4:
@@ -49,8 +55,10 @@ rule fig4:
                category="Lock exchange"),
     log:
         f"{LOGF}/fig4.log",
+    params:
+        t=" ".join(map(str, LT)),
     shell:
-        "mfisph figure fig4 {input.fields} {input.prof} --out {output} 2> {log}"
+        "mfisph figure fig4 {input.fields} {input.prof} --times {params.t} --out {output} 2> {log}"
 
 
 rule fig5:
@@ -62,8 +70,10 @@ rule fig5:
                category="Lock exchange"),
     log:
         f"{LOGF}/fig5.log",
+    params:
+        t=" ".join(map(str, LT)),
     shell:
-        "mfisph figure fig5 {input.off} {input.prof} --out {output} 2> {log}"
+        "mfisph figure fig5 {input.off} {input.prof} --times {params.t} --out {output} 2> {log}"
 
 
 rule fig6:
@@ -84,8 +94,10 @@ rule fig7:
         report(f"{F}/fig7_ramp_snapshots.png", caption="../report/fig7.rst", category="Ramp"),
     log:
         f"{LOGF}/fig7.log",
+    params:
+        t=" ".join(map(str, RT)),
     shell:
-        "mfisph figure fig7 {input} --out {output} 2> {log}"
+        "mfisph figure fig7 {input} --times {params.t} --out {output} 2> {log}"
 
 
 rule fig8:
@@ -95,8 +107,10 @@ rule fig8:
         report(f"{F}/fig8_ramp_velocity.png", caption="../report/fig8.rst", category="Ramp"),
     log:
         f"{LOGF}/fig8.log",
+    params:
+        t=" ".join(map(str, RT)),
     shell:
-        "mfisph figure fig8 {input} --out {output} 2> {log}"
+        "mfisph figure fig8 {input} --times {params.t} --out {output} 2> {log}"
 
 
 rule front_figure:

@@ -1,0 +1,78 @@
+"""The whole DAG at CI resolution: every figure made, every product CF-clean, the notebook
+runs on the outputs, and the SLURM profile resolves the same DAG."""
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+RES = ROOT / "results" / "ci"
+SNAKEMAKE = [sys.executable, "-m", "snakemake"]
+
+
+@pytest.fixture(scope="module")
+def pipeline():
+    proc = subprocess.run(SNAKEMAKE + ["-j2", "--configfile", "config/ci.yaml"], cwd=ROOT,
+                          capture_output=True, text=True, timeout=3000)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    return RES
+
+
+FIGS = ["fig1_interface_profiles", "fig2_velocity_fields", "fig3_pressure",
+        "fig4_eddy_viscosity", "fig5_no_turbulence", "fig6_ramp_setup", "fig7_ramp_snapshots",
+        "fig8_ramp_velocity", "front_position", "energy_budget"]
+
+
+def test_every_figure(pipeline):
+    for name in FIGS:
+        for ext in ("png", "pdf"):
+            f = pipeline / "figures" / f"{name}.{ext}"
+            assert f.exists() and f.stat().st_size > 5000, f
+    assert (pipeline / "figures" / "lock_exchange.gif").exists()
+
+
+@pytest.mark.skipif(shutil.which("compliance-checker") is None, reason="no CF checker")
+@pytest.mark.parametrize("kind", ["runs", "front", "profiles", "fields", "energy"])
+def test_cf_compliance_of_every_product_kind(pipeline, kind, tmp_path):
+    f = sorted((pipeline / kind).glob("*.nc"))[0]
+    out = tmp_path / "cf.json"
+    subprocess.run(["compliance-checker", "-t", "cf:1.11", "-f", "json", "-o", str(out),
+                    str(f)], capture_output=True, text=True, timeout=600)
+    res = json.loads(out.read_text())["cf:1.11"]
+    failed = [m for m in res.get("high_priorities", []) if m["value"][0] < m["value"][1]]
+    assert not failed, [m["name"] + ": " + "; ".join(m["msgs"]) for m in failed]
+
+
+def test_notebook_executes_on_ci_outputs(pipeline):
+    import nbformat
+    from nbclient import NotebookClient
+
+    nb = nbformat.read(ROOT / "notebooks" / "analysis.ipynb", as_version=4)
+    os.environ["MFISPH_RESULTS"] = str(pipeline)
+    NotebookClient(nb, timeout=600, kernel_name="python3",
+                   resources={"metadata": {"path": str(ROOT)}}).execute()
+    outputs = "".join(o.get("text", "") for c in nb.cells for o in c.get("outputs", []))
+    assert "front speed" in outputs
+
+
+def test_slurm_profile_resolves_dag():
+    proc = subprocess.run(SNAKEMAKE + ["-n", "--workflow-profile", "profiles/slurm",
+                                       "--configfile", "config/ci.yaml", "--forceall"],
+                          cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "simulate" in proc.stdout + proc.stderr
+
+
+def test_bad_config_value_names_the_key(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text((ROOT / "config" / "ci.yaml").read_text().replace(
+        'turbulence: "off"', 'turbulence: "sometimes"'))
+    proc = subprocess.run(SNAKEMAKE + ["-n", "--configfile", str(bad)], cwd=ROOT,
+                          capture_output=True, text=True, timeout=600)
+    assert proc.returncode != 0
+    assert "turbulence" in proc.stderr + proc.stdout
