@@ -62,9 +62,13 @@ class Numerics:
         parent's pressure, Shao & Lo 2003). Default ``"hydrostatic"``.
     pressure_gradient : str
         ``"volume_symmetric"``: (1/rho_a) sum V_b (P_a + P_b) grad W (Colagrossi & Landrini
-        2003; equals eq 11 for one fluid but has no spurious force at a density jump) or
-        ``"difference"``: (1/rho_a) sum V_b (P_b - P_a) grad W. Default
-        ``"volume_symmetric"``.
+        2003; equals eq 11 for one fluid but has no spurious force at a density jump);
+        ``"local_symmetric"``: the same with both pressures measured from the lowest pressure
+        among a and its neighbours (``operators.pressure_acceleration``); ``"difference"``:
+        (P_b - P_a); ``"corrected"`` / ``"corrected_symmetric"``: renormalised (Bonet & Lok
+        1999) difference / symmetric forms. Default ``"local_symmetric"``: the plain
+        symmetric form diverged at the bed of a 0.5 m deep tank, the difference and corrected
+        forms let particles pair and leak through walls.
     ppe_laplacian : str
         ``"consistent"``: the PPE matrix is the exact linearisation -D G of the density change
         through the corrected pressure gradient (see ``Model.consistent_system``);
@@ -132,7 +136,7 @@ class Numerics:
     ppe_maxiter: int = 200
     wall_layers: int = 0
     wall_pressure: str = "mirror"
-    pressure_gradient: str = "volume_symmetric"
+    pressure_gradient: str = "local_symmetric"
     ppe_laplacian: str = "eq12"
     density_reinit: float = 0.0
     position_update: str = "central"
@@ -164,7 +168,8 @@ CHOICES = {
     "ppe_laplacian": ("consistent", "eq12"),
     "position_update": ("central", "projected"),
     "wall_pressure": ("neumann", "hydrostatic", "mirror"),
-    "pressure_gradient": ("corrected_symmetric", "corrected", "volume_symmetric", "difference"),
+    "pressure_gradient": ("local_symmetric", "corrected_symmetric", "corrected",
+                          "volume_symmetric", "difference"),
 }
 
 NU_WATER = 1.0e-6

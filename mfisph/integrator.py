@@ -277,8 +277,10 @@ class Model:
                                                        1.0 if num.pressure_gradient ==
                                                        "corrected_symmetric" else -1.0)
         else:
-            pax, pay = pressure_acceleration(*nb, *geom[:2], geom[3], ps.vol, ps.rho, ps.p, nf,
-                                             num.pressure_gradient == "volume_symmetric")
+            pax, pay = pressure_acceleration(
+                *nb, *geom[:2], geom[3], ps.vol, ps.rho, ps.p, nf,
+                num.pressure_gradient in ("volume_symmetric", "local_symmetric"),
+                num.pressure_gradient == "local_symmetric")
         ps.u[:nf] += pax * dt
         ps.v[:nf] += pay * dt
         if num.position_update == "central":

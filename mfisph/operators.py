@@ -167,13 +167,19 @@ def stress_divergence(offsets, nbr, rx, ry, dwr, vol, rho, txx, txy, tyy, nfluid
 
 
 @njit(cache=True, parallel=True)
-def pressure_acceleration(offsets, nbr, rx, ry, dwr, vol, rho, p, nfluid, symmetric):
+def pressure_acceleration(offsets, nbr, rx, ry, dwr, vol, rho, p, nfluid, symmetric,
+                          local_base):
     """-(1/rho) grad P for the first ``nfluid`` particles, m/s^2 (paper eq 8, 11).
 
     symmetric=True: -(1/rho_a) sum_b V_b (P_a + P_b) grad_a W_ab (Colagrossi & Landrini 2003),
     which is eq 11 for one fluid; with the paper's mass weights m_b/rho_b^2 a density jump
     would add a spurious force of order P grad(rho)/rho^2 at every interface.
     symmetric=False: the difference form with (P_b - P_a).
+    local_base=True (with symmetric): (P_a + P_b - 2 P_min,a) with P_min,a the lowest pressure
+    among a and its neighbours. The symmetric sum's error from an imperfect particle
+    arrangement, 2 P_a sum_b V_b grad W, grows with the absolute pressure, so deep water went
+    unstable at the bed; measured from the local minimum it scales with the local pressure
+    variation only, and the repulsion that keeps particles from pairing stays.
     """
     ax = np.zeros(nfluid)
     ay = np.zeros(nfluid)
@@ -181,7 +187,12 @@ def pressure_acceleration(offsets, nbr, rx, ry, dwr, vol, rho, p, nfluid, symmet
     for a in prange(nfluid):
         sx = 0.0
         sy = 0.0
-        pa = sgn * p[a]
+        base = 0.0
+        if local_base and symmetric:
+            base = p[a]
+            for k in range(offsets[a], offsets[a + 1]):
+                base = min(base, p[nbr[k]])
+        pa = sgn * (p[a] - base) - base
         for k in range(offsets[a], offsets[a + 1]):
             b = nbr[k]
             f = vol[b] * (pa + p[b]) * dwr[k]
