@@ -129,7 +129,15 @@ class PressureSolver:
             res = float(np.linalg.norm(A @ p - rhs)) / bnorm
             its = 1
         else:
-            ml = pyamg.smoothed_aggregation_solver(A, symmetry="nonsymmetric", max_coarse=50)
+            # pyamg estimates spectral radii from random vectors drawn from NumPy's global
+            # generator: seed it for the setup (and put it back) so runs are reproducible
+            rng_state = np.random.get_state()
+            np.random.seed(20161)
+            try:
+                ml = pyamg.smoothed_aggregation_solver(A, symmetry="nonsymmetric",
+                                                       max_coarse=50)
+            finally:
+                np.random.set_state(rng_state)
             residuals = []
             p = ml.solve(rhs, x0=x0, tol=self.rtol, maxiter=self.maxiter, accel="bicgstab",
                          residuals=residuals)

@@ -109,8 +109,11 @@ def _save_checkpoint(path, model, t, step, frame, next_out, fingerprint, wall):
     ps = model.particles
     tmp = path.with_name(path.name + ".tmp")
     nu_t = model._nu_t if model._nu_t is not None else np.zeros(0)
+    n_int = model._n_int if model._n_int is not None else np.zeros(0)
     with open(tmp, "wb") as fh:
         np.savez(fh, x=ps.x, y=ps.y, u=ps.u, v=ps.v, p=ps.p, rho=ps.rho, nu_t=nu_t,
+                 n_int=n_int, wall_corrections=model.wall_corrections,
+                 ppe_iterations=model.solver.total_iterations,
                  t=t, step=step, frame=frame, next_out=next_out, wall=wall,
                  fingerprint=fingerprint, version=__version__)
         fh.flush()
@@ -186,6 +189,10 @@ def run(scene, out, *, progress=None, checkpoint_every=5.0, resume=True,
             getattr(ps, name)[:] = state[name]
         if state["nu_t"].size:
             model._nu_t = state["nu_t"].copy()
+        if state["n_int"].size:
+            model._n_int = state["n_int"].copy()
+        model.wall_corrections = int(state["wall_corrections"])
+        model.solver.total_iterations = int(state["ppe_iterations"])
         t, step = float(state["t"]), int(state["step"])
         k_out, wall_before = int(state["next_out"]), float(state["wall"])
         writer = TrajectoryWriter(out, ps, attrs, [f.name for f in scene.fluids], fields,

@@ -40,3 +40,6 @@ time:
   end: 3.4
   output_interval: 0.05
   snapshots: [3.0, 3.4]
+# The ramp's convex shelf edge and staircase slope need a shorter step than the lock
+# exchange: with cfl = 0.1 the dx = 0.01 run diverged at t = 0.58 s; 0.05 ran.
+numerics: {cfl: 0.05}
