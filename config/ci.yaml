@@ -14,3 +14,8 @@ figures:
   reference: le_dx0.02_on
   no_turbulence: le_dx0.02_off
   ramp: ramp_dx0.04_on
+benchmark:
+  extra_dx: [0.05]
+  knob_dx: [0.04]
+  cfl: [0.2]
+  ppe_rtol: [1.0e-4]

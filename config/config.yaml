@@ -16,3 +16,10 @@ figures:
   reference: le_dx0.01_on                                    # Figs 3, 4, 5 (overlay), GIF
   no_turbulence: le_dx0.01_off                               # Fig 5
   ramp: ramp_dx0.01_on                                       # Figs 6-8
+# `snakemake -j2 benchmark`: run time against error (issue 4). The resolution sweep reuses the
+# main lock-exchange runs above and adds these spacings; the knobs are swept at knob_dx.
+benchmark:
+  extra_dx: [0.0141, 0.0071]
+  knob_dx: [0.02, 0.01]
+  cfl: [0.05, 0.2]
+  ppe_rtol: [1.0e-4, 1.0e-6]

@@ -49,7 +49,28 @@ def _figure(args):
     return 0
 
 
+def _bench(args):
+    import json
+    from pathlib import Path
+
+    from . import bench
+
+    rows = bench.summarise(args.runs, args.reference, args.table, tuple(args.times))
+    bench.pareto_plot(rows, args.plot)
+    Path(args.summary).write_text(json.dumps(
+        {"observed_order_front": bench.observed_order(rows), "rows": rows}, indent=1))
+    return 0
+
+
 def add_commands(sub):
+    pb = sub.add_parser("bench", help="table and Pareto plot of run time against error")
+    pb.add_argument("runs", nargs="+")
+    pb.add_argument("--reference", required=True, help="the finest run")
+    pb.add_argument("--times", type=float, nargs="+", default=[1.08, 2.155])
+    pb.add_argument("--table", required=True)
+    pb.add_argument("--plot", required=True)
+    pb.add_argument("--summary", required=True)
+    pb.set_defaults(handler=_bench)
     pa = sub.add_parser("analyse", help="derive a CF NetCDF product from a trajectory")
     pa.add_argument("what", choices=("front", "profiles", "fields", "energy"))
     pa.add_argument("traj", help="trajectory NetCDF written by mfisph run")

@@ -248,7 +248,11 @@ def run(scene, out, *, progress=None, checkpoint_every=5.0, resume=True,
     bar.close()
     wall = wall_before + time.perf_counter() - t_start
     timers = {k: round(v, 4) for k, v in model.timers.items()}
+    import resource
+
+    peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     writer.finish(n_steps=step, wall_time_s=round(wall, 3), n_particles=ps.n,
+                  peak_memory_mb=round(peak_mb, 1),
                   ppe_iterations_total=model.solver.total_iterations,
                   n_wall_corrections=model.wall_corrections,
                   particle_steps_per_s=round(ps.nfluid * step / max(wall, 1e-9), 1),

@@ -20,6 +20,14 @@ properties:
         dx: {type: number, exclusiveMinimum: 0, maximum: 0.1}
         turbulence: {enum: ["on", "off"]}
         t_end: {type: number, exclusiveMinimum: 0}
+  benchmark:
+    type: object
+    additionalProperties: false
+    properties:
+      extra_dx: {type: array, items: {type: number, exclusiveMinimum: 0}}
+      knob_dx: {type: array, items: {type: number, exclusiveMinimum: 0}}
+      cfl: {type: array, items: {type: number, exclusiveMinimum: 0}}
+      ppe_rtol: {type: array, items: {type: number, exclusiveMinimum: 0}}
   figures:
     type: object
     required: [resolutions, reference, no_turbulence, ramp]

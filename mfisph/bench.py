@@ -1,0 +1,131 @@
+"""Run time against error: the table and Pareto plot of ``snakemake benchmark``.
+
+Errors are measured against references no run is tuned to: the published front speed
+(references.md section 2, two-layer value 0.446 m/s and Benjamin's heavy-referenced
+0.376 m/s), and the finest run of the sweep (front position at the snapshot times and the
+L1 difference of the heavy-fluid thickness profile).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+
+from .analysis import front_series, heavy_thickness
+from .output import open_trajectory
+
+THEORY = (0.376, 0.446)
+
+
+def _front_speed(ds, t0=0.5, t1=1.5):
+    t = ds["time"].values
+    xf = front_series(ds)
+    sel = (t >= t0) & (t <= min(t1, t[-1]))
+    return float(np.polyfit(t[sel], xf[sel], 1)[0]) if sel.sum() >= 3 else np.nan
+
+
+def _profile(ds, k, edges):
+    return heavy_thickness(ds["x"].values[k], ds["y"].values[k], ds["fluid"].values,
+                           ds["kind"].values, 0, edges, float(ds.attrs["dx"]))
+
+
+def summarise(files, reference, out_csv, times=(1.08, 2.155)):
+    """One row per run: cost figures from the file attributes, errors against the
+    reference run and theory. Returns the rows."""
+    ref = open_trajectory(reference)
+    edges = np.linspace(0.0, 1.0, 26)
+    tref = ref["time"].values
+    ref_front = front_series(ref)
+    rows = []
+    for f in files:
+        ds = open_trajectory(f)
+        t = ds["time"].values
+        xf = front_series(ds)
+        phases = json.loads(ds.attrs.get("phase_times_s", "{}"))
+        row = {
+            "run": Path(f).stem,
+            "dx": float(ds.attrs["dx"]),
+            "cfl": float(ds.attrs["numerics_cfl"]),
+            "ppe_rtol": float(ds.attrs["numerics_ppe_rtol"]),
+            "n_fluid": int(ds.attrs["n_fluid_particles"]),
+            "steps": int(ds.attrs["n_steps"]),
+            "wall_time_s": float(ds.attrs["wall_time_s"]),
+            "particle_steps_per_s": float(ds.attrs["particle_steps_per_s"]),
+            "peak_memory_mb": float(ds.attrs.get("peak_memory_mb", np.nan)),
+            "front_speed": _front_speed(ds),
+        }
+        for name, v in phases.items():
+            row[f"time_{name}_s"] = v
+        row["front_speed_err_vs_theory"] = float(
+            min(abs(row["front_speed"] - c) for c in THEORY) /
+            THEORY[0]) if np.isfinite(row["front_speed"]) else np.nan
+        errs, l1s = [], []
+        for s in times:
+            k = int(np.argmin(np.abs(t - s)))
+            kr = int(np.argmin(np.abs(tref - s)))
+            errs.append(abs(xf[k] - ref_front[kr]))
+            l1s.append(float(np.abs(_profile(ds, k, edges) - _profile(ref, kr, edges)).mean()))
+            row[f"front_at_{s:g}"] = float(xf[k])
+        row["front_err_vs_finest_m"] = float(np.mean(errs))
+        row["thickness_l1_vs_finest_m"] = float(np.mean(l1s))
+        rows.append(row)
+        ds.close()
+    ref.close()
+    keys = sorted({k for r in rows for k in r}, key=lambda k: (k != "run", k))
+    Path(out_csv).parent.mkdir(parents=True, exist_ok=True)
+    with open(out_csv, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=keys)
+        w.writeheader()
+        w.writerows(rows)
+    return rows
+
+
+def observed_order(rows):
+    """Order of convergence of the front error against the finest run, from a log fit."""
+    pts = [(r["dx"], r["front_err_vs_finest_m"]) for r in rows
+           if r["front_err_vs_finest_m"] > 0 and r["cfl"] == rows[0]["cfl"]]
+    if len(pts) < 2:
+        return np.nan
+    dx, e = np.log(np.array(pts)).T
+    return float(np.polyfit(dx, e, 1)[0])
+
+
+def pareto_plot(rows, out, default_cfl=0.1, default_rtol=1e-8):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axs = plt.subplots(1, 2, figsize=(10, 4))
+    groups = {
+        "resolution": [r for r in rows if r["cfl"] == default_cfl
+                       and r["ppe_rtol"] == default_rtol],
+        "time-step factor": [r for r in rows if r["cfl"] != default_cfl],
+        "PPE tolerance": [r for r in rows if r["ppe_rtol"] != default_rtol],
+    }
+    for ax, key, label in ((axs[0], "front_err_vs_finest_m", "front error vs finest run (m)"),
+                           (axs[1], "front_speed_err_vs_theory",
+                            "front speed error vs theory (fraction)")):
+        for name, rs in groups.items():
+            rs = sorted(rs, key=lambda r: r["wall_time_s"])
+            if rs:
+                ax.plot([r["wall_time_s"] for r in rs], [max(r[key], 1e-4) for r in rs], "o-",
+                        label=name)
+        d = [r for r in rows if r["cfl"] == default_cfl and r["ppe_rtol"] == default_rtol
+             and r["dx"] == 0.01]
+        if d:
+            ax.plot(d[0]["wall_time_s"], max(d[0][key], 1e-4), "k*", ms=14,
+                    label="default (dx = 0.01)")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("wall time (s)")
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    Path(out).parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=150)
+    plt.close(fig)

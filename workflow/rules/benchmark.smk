@@ -1,0 +1,56 @@
+# Run time against error (issue 4): `snakemake -j2 benchmark`.
+BENCH = config.get("benchmark", {})
+DEFAULT_CFL, DEFAULT_TOL = 0.1, 1e-8
+MAIN_LE = {RUNS[r]["dx"]: r for r in RUNS
+           if RUNS[r]["scene"] == "lock_exchange" and RUNS[r]["turbulence"] == "on"}
+
+
+def bench_variants():
+    v = [(dx, DEFAULT_CFL, DEFAULT_TOL) for dx in BENCH.get("extra_dx", [])]
+    for dx in BENCH.get("knob_dx", []):
+        v += [(dx, c, DEFAULT_TOL) for c in BENCH.get("cfl", [])]
+        v += [(dx, DEFAULT_CFL, tol) for tol in BENCH.get("ppe_rtol", [])]
+    return v
+
+
+def bench_files():
+    files = [traj(r) for r in MAIN_LE.values()]
+    files += [f"{RES}/bench/runs/le_dx{dx}_cfl{c}_tol{t}.nc" for dx, c, t in bench_variants()]
+    return files
+
+
+rule bench_run:
+    input:
+        scene="config/scenes/lock_exchange.yaml",
+    output:
+        f"{RES}/bench/runs/le_dx{{dx}}_cfl{{cfl}}_tol{{tol}}.nc",
+    log:
+        f"{RES}/logs/bench/le_dx{{dx}}_cfl{{cfl}}_tol{{tol}}.log",
+    params:
+        t_end=lambda w: (f"--t-end {RUNS[MAIN_LE[min(MAIN_LE)]]['t_end']}"
+                         if "t_end" in RUNS[MAIN_LE[min(MAIN_LE)]] else ""),
+    threads: 1
+    resources:
+        mem_mb=2000,
+    shell:
+        "NUMBA_NUM_THREADS={threads} mfisph run {input.scene} --dx {wildcards.dx} "
+        "--turbulence on {params.t_end} --set cfl={wildcards.cfl} "
+        "--set ppe_rtol={wildcards.tol} --out {output} --progress on 2> {log}"
+
+
+rule benchmark:
+    input:
+        bench_files(),
+    output:
+        table=f"{RES}/benchmark/runtime_vs_error.csv",
+        plot=report(f"{RES}/benchmark/pareto.png", caption="../report/pareto.rst",
+                    category="Fast and accurate"),
+        summary=f"{RES}/benchmark/summary.json",
+    log:
+        f"{RES}/logs/benchmark.log",
+    params:
+        reference=traj(MAIN_LE[min(MAIN_LE)]),
+        times=" ".join(map(str, config["lock_times"])),
+    shell:
+        "mfisph bench {input} --reference {params.reference} --times {params.times} "
+        "--table {output.table} --plot {output.plot} --summary {output.summary} 2> {log}"
