@@ -19,3 +19,10 @@ benchmark:
   knob_dx: [0.04]
   cfl: [0.2]
   ppe_rtol: [1.0e-4]
+stress:
+  dx: 0.04
+  t_end: 0.3
+  cfl_dx: [0.04]
+  cfl: [0.1, 0.4]
+  heavy_density: [1300, 3000]
+  jitter: [0.2]

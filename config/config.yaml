@@ -23,3 +23,12 @@ benchmark:
   knob_dx: [0.02, 0.01]
   cfl: [0.05, 0.2]
   ppe_rtol: [1.0e-4, 1.0e-6]
+# `snakemake -j2 stress`: the stability envelope (issue 4)
+stress:
+  dx: 0.02
+  t_end: 1.0
+  cfl_dx: [0.02, 0.01]
+  cfl: [0.05, 0.1, 0.2, 0.4]
+  heavy_density: [1010, 1100, 1300, 2000, 3000, 5000]
+  jitter: [0.1, 0.2]
+  long_t_end: 20.0

@@ -62,7 +62,19 @@ def _bench(args):
     return 0
 
 
+def _stress(args):
+    from . import stress
+
+    stress.summarise(args.runs, args.table, args.plot)
+    return 0
+
+
 def add_commands(sub):
+    ps = sub.add_parser("stress", help="classify stress runs: table and stability map")
+    ps.add_argument("runs", nargs="+", help="run outputs (finished or .partial)")
+    ps.add_argument("--table", required=True)
+    ps.add_argument("--plot", required=True)
+    ps.set_defaults(handler=_stress)
     pb = sub.add_parser("bench", help="table and Pareto plot of run time against error")
     pb.add_argument("runs", nargs="+")
     pb.add_argument("--reference", required=True, help="the finest run")

@@ -22,6 +22,8 @@ def _add_run(sub):
     p.add_argument("--out", required=True, help="output NetCDF file")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override a numerical parameter, e.g. --set cfl=0.1 (repeatable)")
+    p.add_argument("--density", action="append", default=[], metavar="FLUID=KG_M3",
+                   help="override a fluid's density, e.g. --density heavy=1500 (repeatable)")
     p.add_argument("--overwrite", action="store_true", help="replace an existing output")
     p.add_argument("--no-resume", action="store_true",
                    help="ignore a checkpoint left by a killed run and start again")
@@ -58,6 +60,18 @@ def cmd_run(args):
 
     scene = load_scene(args.scene).with_run_options(dx=args.dx, turbulence=args.turbulence,
                                                     t_end=args.t_end)
+    if args.density:
+        from .scene import Fluid, SceneError, _positive
+
+        fluids = {f.name: f for f in scene.fluids}
+        for item in args.density:
+            name, _, val = item.partition("=")
+            if name not in fluids:
+                raise SceneError(f"--density: unknown fluid {name!r} "
+                                 f"(scene fluids: {', '.join(fluids)})")
+            fluids[name] = Fluid(name, _positive(val, f"--density {name}"),
+                                 fluids[name].viscosity)
+        scene = dataclasses.replace(scene, fluids=tuple(fluids[f.name] for f in scene.fluids))
     sets = _parse_sets(args.set)
     if sets:
         from .scene import SceneError

@@ -118,6 +118,9 @@ class Numerics:
     neighbour_skin : float
         Extra search radius, in units of dx, so one neighbour list serves both the start
         and predicted positions of a step. Default 0.3.
+    initial_jitter : float
+        Displace every fluid particle at t = 0 by a uniform random amount up to this fraction
+        of dx in x and y (seeded, so runs stay reproducible); for stress tests. Default 0.
     max_speed : float
         A particle faster than this (m/s) means the run has diverged. Default 20.
     """
@@ -150,6 +153,7 @@ class Numerics:
     shifting: float = 0.0
     c_i: float = 0.0066
     neighbour_skin: float = 0.3
+    initial_jitter: float = 0.0
     max_speed: float = 20.0
 
     def replace(self, **changes) -> Numerics:

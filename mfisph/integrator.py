@@ -111,6 +111,11 @@ class Model:
         num = scene.numerics
         dx = scene.dx
         ps = build_particles(scene, dx, solid_layers(num, dx))
+        if num.initial_jitter > 0.0:
+            rng = np.random.default_rng(20161)
+            nf = ps.nfluid
+            ps.x[:nf] += rng.uniform(-1, 1, nf) * num.initial_jitter * dx
+            ps.y[:nf] += rng.uniform(-1, 1, nf) * num.initial_jitter * dx
         h = num.h_over_dx * dx
         code = KERNELS[num.kernel]
         # Full-support number density of the square lattice: the rest state n0 of eq 7.

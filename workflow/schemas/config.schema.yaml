@@ -28,6 +28,17 @@ properties:
       knob_dx: {type: array, items: {type: number, exclusiveMinimum: 0}}
       cfl: {type: array, items: {type: number, exclusiveMinimum: 0}}
       ppe_rtol: {type: array, items: {type: number, exclusiveMinimum: 0}}
+  stress:
+    type: object
+    additionalProperties: false
+    properties:
+      dx: {type: number, exclusiveMinimum: 0}
+      t_end: {type: number, exclusiveMinimum: 0}
+      cfl_dx: {type: array, items: {type: number, exclusiveMinimum: 0}}
+      cfl: {type: array, items: {type: number, exclusiveMinimum: 0}}
+      heavy_density: {type: array, items: {type: number, exclusiveMinimum: 0}}
+      jitter: {type: array, items: {type: number, minimum: 0}}
+      long_t_end: {type: number, exclusiveMinimum: 0}
   figures:
     type: object
     required: [resolutions, reference, no_turbulence, ramp]
