@@ -109,18 +109,21 @@ def pareto_plot(rows, out, default_cfl=0.1, default_rtol=1e-8):
     for ax, key, label in ((axs[0], "front_err_vs_finest_m", "front error vs finest run (m)"),
                            (axs[1], "front_speed_err_vs_theory",
                             "front speed error vs theory (fraction)")):
+        plotted = False
         for name, rs in groups.items():
-            rs = sorted(rs, key=lambda r: r["wall_time_s"])
+            rs = sorted((r for r in rs if np.isfinite(r[key])), key=lambda r: r["wall_time_s"])
             if rs:
+                plotted = True
                 ax.plot([r["wall_time_s"] for r in rs], [max(r[key], 1e-4) for r in rs], "o-",
                         label=name)
         d = [r for r in rows if r["cfl"] == default_cfl and r["ppe_rtol"] == default_rtol
              and r["dx"] == 0.01]
-        if d:
+        if d and np.isfinite(d[0][key]):
             ax.plot(d[0]["wall_time_s"], max(d[0][key], 1e-4), "k*", ms=14,
                     label="default (dx = 0.01)")
-        ax.set_xscale("log")
-        ax.set_yscale("log")
+        if plotted:
+            ax.set_xscale("log")
+            ax.set_yscale("log")
         ax.set_xlabel("wall time (s)")
         ax.set_ylabel(label)
         ax.grid(alpha=0.3, which="both")
