@@ -69,7 +69,22 @@ def _stress(args):
     return 0
 
 
+def _skip(args):
+    from . import bench
+
+    bench.skip_savings(args.scenes, args.out, dx=args.dx, t_end=args.t_end,
+                       repeats=args.repeats)
+    return 0
+
+
 def add_commands(sub):
+    pk = sub.add_parser("skip-bench", help="what skipping unneeded terms saves, per step")
+    pk.add_argument("--scenes", default="config/scenes")
+    pk.add_argument("--out", required=True)
+    pk.add_argument("--dx", type=float, default=0.02)
+    pk.add_argument("--t-end", type=float, default=0.5)
+    pk.add_argument("--repeats", type=int, default=3)
+    pk.set_defaults(handler=_skip)
     ps = sub.add_parser("stress", help="classify stress runs: table and stability map")
     ps.add_argument("runs", nargs="+", help="run outputs (finished or .partial)")
     ps.add_argument("--table", required=True)

@@ -132,3 +132,44 @@ def pareto_plot(rows, out, default_cfl=0.1, default_rtol=1e-8):
     Path(out).parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=150)
     plt.close(fig)
+
+
+SKIP_CASES = {
+    # name: (scene, run options, what is skipped relative to its partner)
+    "lock_turbulence_on": ("lock_exchange", {"turbulence": "on"}, ""),
+    "lock_turbulence_off": ("lock_exchange", {"turbulence": "off"},
+                            "no velocity gradient, strain rate, eddy viscosity or SPS stress"),
+    "two_fluids_at_rest": ("stratified_rest", {}, ""),
+    "one_fluid_at_rest": ("still_tank", {}, "no interface identification (paper 4.3)"),
+}
+
+
+def skip_savings(scene_dir, out_csv, dx=0.02, t_end=0.5, repeats=3):
+    """Median per-step cost of each case in :data:`SKIP_CASES`, by phase, to a CSV."""
+    import tempfile
+
+    from .scene import load_scene
+    from .simulation import run
+
+    rows = []
+    for name, (scene_name, opts, skipped) in SKIP_CASES.items():
+        scene = load_scene(Path(scene_dir) / f"{scene_name}.yaml").with_run_options(
+            dx=dx, t_end=t_end, **opts)
+        per_step, phases = [], []
+        for _ in range(repeats):
+            with tempfile.TemporaryDirectory() as tmp:
+                res = run(scene, Path(tmp) / "s.nc", progress=False, checkpoint_every=None)
+            per_step.append(res.wall_time_s / res.n_steps)
+            phases.append({k: v / res.n_steps for k, v in res.timers.items()})
+        row = {"case": name, "scene": scene_name, "dx": dx, "n_fluid": res.n_fluid,
+               "skipped": skipped, "ms_per_step_median": 1e3 * float(np.median(per_step))}
+        for k in phases[0]:
+            row[f"ms_{k}"] = 1e3 * float(np.median([p[k] for p in phases]))
+        rows.append(row)
+    keys = list(dict.fromkeys(k for r in rows for k in r))
+    Path(out_csv).parent.mkdir(parents=True, exist_ok=True)
+    with open(out_csv, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=keys)
+        w.writeheader()
+        w.writerows(rows)
+    return rows

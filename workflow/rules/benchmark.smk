@@ -39,8 +39,10 @@ rule bench_run:
 
 
 rule benchmark:
+    """Run time against error: table, Pareto plot, observed order; plus skip savings."""
     input:
-        bench_files(),
+        runs=bench_files(),
+        skip=f"{RES}/benchmark/skip_savings.csv",
     output:
         table=f"{RES}/benchmark/runtime_vs_error.csv",
         plot=report(f"{RES}/benchmark/pareto.png", caption="../report/pareto.rst",
@@ -52,5 +54,18 @@ rule benchmark:
         reference=traj(MAIN_LE[min(MAIN_LE)]),
         times=" ".join(map(str, config["lock_times"])),
     shell:
-        "mfisph bench {input} --reference {params.reference} --times {params.times} "
+        "mfisph bench {input.runs} --reference {params.reference} --times {params.times} "
         "--table {output.table} --plot {output.plot} --summary {output.summary} 2> {log}"
+
+
+rule skip_savings:
+    """What skipping unneeded terms saves per step (median of 3 runs each)."""
+    input:
+        expand("config/scenes/{s}.yaml", s=["lock_exchange", "still_tank", "stratified_rest"]),
+    output:
+        f"{RES}/benchmark/skip_savings.csv",
+    log:
+        f"{RES}/logs/skip_savings.log",
+    threads: 2
+    shell:
+        "mfisph skip-bench --out {output} 2> {log}"
