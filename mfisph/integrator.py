@@ -356,6 +356,10 @@ class Model:
             ps.y[:nf][inside] = y0[inside]
             ps.u[:nf][inside] = 0.0
             ps.v[:nf][inside] = 0.0
+            if self._n_int is not None:
+                # its integrated density recorded the crash into the wall; forget it, or the
+                # next solve pushes it back with a pressure spike
+                self._n_int[:nf][inside] = self.n0
             self.wall_corrections += int(inside.sum())
 
     def shift(self, nb, geom, surface, dt):

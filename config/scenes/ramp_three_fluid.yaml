@@ -17,6 +17,8 @@
 #   L long, and 9041 particles at dx = 0.01 (0.9041 m2) give L = 2.12 m. `mfisph info`
 #   reports 9050 here (0.1 % more) (the staircase ramp holds a few more nodes than the exact triangle).
 # - The ramp is a lattice staircase of step dx, like every wall in mfisph.
+# - The side walls stand 0.4 m above the water: at dx = 0.02 a splash particle at the left
+#   wall rose 0.15 m at t = 3.34 s and left a tank whose walls stopped at 0.65 m.
 name: ramp_three_fluid
 description: Gravity current down a 45 degree ramp into a two-layer tank, Pu et al. (2016) section 6
 dx: 0.01
@@ -27,10 +29,10 @@ fluids:
   fresh: {density: 1000.0, viscosity: 1.0e-6}
   bottom: {density: 1400.0, viscosity: 1.0e-6}
 walls:
-  - {name: left wall, box: [[-0.1, -0.1], [0.0, 0.65]]}
+  - {name: left wall, box: [[-0.1, -0.1], [0.0, 0.9]]}
   - {name: shelf and ramp, polygon: [[0.0, 0.0], [0.0, 0.25], [0.5, 0.25], [0.75, 0.0], [0.0, 0.0]]}
   - {name: bed, box: [[-0.1, -0.1], [2.22, 0.0]]}
-  - {name: right wall, box: [[2.12, -0.1], [2.22, 0.65]]}
+  - {name: right wall, box: [[2.12, -0.1], [2.22, 0.9]]}
 blocks:
   - {fluid: lock, box: [[0.0, 0.25], [0.5, 0.5]]}
   - {fluid: bottom, polygon: [[0.75, 0.0], [2.12, 0.0], [2.12, 0.23], [0.52, 0.23], [0.75, 0.0]]}

@@ -31,11 +31,11 @@ def test_front_speed_in_slumping_phase(lock):
     xf = front_series(ds)
     sel = (t >= 0.5) & (t <= 1.5)
     speed = np.polyfit(t[sel], xf[sel], 1)[0]
-    # Tolerance met: within 30 % below the slowest theory (0.376 m/s) and 10 % above the
-    # fastest (0.446 m/s). Measured at dx = 0.02: 0.28 m/s (off) to 0.30 m/s (on), i.e. the
-    # front is 20-25 % slow at this resolution -- a known shortfall, stated in the README,
-    # not a target this test pretends is met.
-    assert 0.70 * 0.376 < speed < 1.1 * 0.446, f"front speed {speed:.3f} m/s"
+    # Tolerance met: within 10 % below the slowest theory (0.376 m/s, Benjamin's Fr = 1/2
+    # with heavy-referenced g') and 10 % above the fastest (0.446 m/s). Shin et al. (2004)
+    # put dissipation at "a few per cent" below the energy-conserving speed; measured:
+    # 0.35 m/s at dx = 0.02, 0.36 m/s at dx = 0.01 (SPS off) and 0.005.
+    assert 0.90 * 0.376 < speed < 1.1 * 0.446, f"front speed {speed:.3f} m/s"
 
 
 def test_front_reaches_far_wall(lock):
