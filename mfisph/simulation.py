@@ -169,7 +169,11 @@ def run(scene, out, *, progress=None, checkpoint_every=5.0, resume=True,
     out = Path(out)
     if out.exists() and not overwrite:
         raise FileExistsError(f"{out} exists; pass --overwrite to replace it")
-    out.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise PermissionError(f"cannot create the output folder {out.parent}: "
+                              f"{exc.strerror}") from None
     if not os.access(out.parent, os.W_OK):
         raise PermissionError(f"cannot write to {out.parent}")
     model = Model.from_scene(scene)
