@@ -13,7 +13,7 @@ import pytest
 from conftest import ROOT, SCENES
 
 SCENE = str(SCENES / "lock_exchange.yaml")
-ARGS = ["--dx", "0.04", "--t-end", "0.8", "--progress", "off"]
+ARGS = ["--dx", "0.03", "--t-end", "1.2", "--progress", "off"]
 
 
 def _run(out, *extra, env=None, check=True):
@@ -52,7 +52,7 @@ def test_resume_after_sigkill_is_bitwise_identical(reference, tmp_path):
     # let it write checkpoints and frames for a while, then kill it hard
     while time.time() < deadline and proc.poll() is None:
         if ckpt.exists() and ckpt.stat().st_size > 0:
-            time.sleep(2.0)
+            time.sleep(0.5)
             break
         time.sleep(0.05)
     if proc.poll() is not None:
