@@ -74,13 +74,18 @@ def summarise(files, reference, out_csv, times=(1.08, 2.155)):
         rows.append(row)
         ds.close()
     ref.close()
-    keys = sorted({k for r in rows for k in r}, key=lambda k: (k != "run", k))
+    write_rows(rows, out_csv, first="run")
+    return rows
+
+
+def write_rows(rows, out_csv, first=None):
+    """Write dict rows as a CSV (union of keys; ``first`` leads, the rest sorted)."""
+    keys = sorted({k for r in rows for k in r}, key=lambda k: (k != first, k))
     Path(out_csv).parent.mkdir(parents=True, exist_ok=True)
     with open(out_csv, "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=keys)
         w.writeheader()
         w.writerows(rows)
-    return rows
 
 
 def observed_order(rows):
@@ -166,10 +171,5 @@ def skip_savings(scene_dir, out_csv, dx=0.02, t_end=0.5, repeats=3):
         for k in phases[0]:
             row[f"ms_{k}"] = 1e3 * float(np.median([p[k] for p in phases]))
         rows.append(row)
-    keys = list(dict.fromkeys(k for r in rows for k in r))
-    Path(out_csv).parent.mkdir(parents=True, exist_ok=True)
-    with open(out_csv, "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=keys)
-        w.writeheader()
-        w.writerows(rows)
+    write_rows(rows, out_csv, first="case")
     return rows

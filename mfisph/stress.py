@@ -10,13 +10,13 @@ sqrt(g H).
 
 from __future__ import annotations
 
-import csv
 from pathlib import Path
 
 import netCDF4
 import numpy as np
 
 from .analysis import energy_budget, fluid_volumes
+from .bench import write_rows
 from .output import open_trajectory, partial_path
 
 
@@ -56,12 +56,7 @@ def classify(path, still=False, depth=0.25):
 
 def summarise(files, out_csv, out_png, still_names=("stratified",)):
     rows = [classify(f, still=any(s in Path(f).stem for s in still_names)) for f in files]
-    keys = sorted({k for r in rows for k in r}, key=lambda k: (k != "run", k))
-    Path(out_csv).parent.mkdir(parents=True, exist_ok=True)
-    with open(out_csv, "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=keys)
-        w.writeheader()
-        w.writerows(rows)
+    write_rows(rows, out_csv, first="run")
     _plot(rows, out_png)
     return rows
 
