@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from .analysis import front_series, heavy_thickness
-from .output import open_trajectory
+from .output import open_trajectory, partial_path
 
 THEORY = (0.376, 0.446)
 
@@ -41,6 +41,18 @@ def summarise(files, reference, out_csv, times=(1.08, 2.155)):
     ref_front = front_series(ref)
     rows = []
     for f in files:
+        f = Path(f)
+        if not f.exists() and partial_path(f).exists():
+            # a run that diverged: record how far it got, no errors
+            import netCDF4
+
+            with netCDF4.Dataset(partial_path(f)) as nc:
+                rows.append({"run": f.stem, "dx": float(nc.dx), "cfl": float(nc.numerics_cfl),
+                             "ppe_rtol": float(nc.numerics_ppe_rtol),
+                             "outcome": f"diverged at t = {float(nc['time'][:].max()):.2f} s",
+                             "front_err_vs_finest_m": np.nan,
+                             "front_speed_err_vs_theory": np.nan, "wall_time_s": np.nan})
+            continue
         ds = open_trajectory(f)
         t = ds["time"].values
         xf = front_series(ds)
@@ -56,6 +68,7 @@ def summarise(files, reference, out_csv, times=(1.08, 2.155)):
             "particle_steps_per_s": float(ds.attrs["particle_steps_per_s"]),
             "peak_memory_mb": float(ds.attrs.get("peak_memory_mb", np.nan)),
             "front_speed": _front_speed(ds),
+            "outcome": "finished",
         }
         for name, v in phases.items():
             row[f"time_{name}_s"] = v
@@ -91,7 +104,7 @@ def write_rows(rows, out_csv, first=None):
 def observed_order(rows):
     """Order of convergence of the front error against the finest run, from a log fit."""
     pts = [(r["dx"], r["front_err_vs_finest_m"]) for r in rows
-           if r["front_err_vs_finest_m"] > 0 and r["cfl"] == rows[0]["cfl"]]
+           if r["front_err_vs_finest_m"] > 0 and r["cfl"] == 0.1 and r["ppe_rtol"] == 1e-8]
     if len(pts) < 2:
         return np.nan
     dx, e = np.log(np.array(pts)).T

@@ -15,18 +15,23 @@ def bench_variants():
 
 def bench_files():
     files = [traj(r) for r in MAIN_LE.values()]
-    files += [f"{RES}/bench/runs/le_dx{dx}_cfl{c}_tol{t}.nc" for dx, c, t in bench_variants()]
+    files += [f"{RES}/bench/runs/le_dx{dx}_cfl{c}_tol{t}.done" for dx, c, t in bench_variants()]
     return files
+
+
+def bench_paths(files):
+    return " ".join(f.replace(".done", ".nc") for f in files)
 
 
 rule bench_run:
     input:
         scene="config/scenes/lock_exchange.yaml",
     output:
-        f"{RES}/bench/runs/le_dx{{dx}}_cfl{{cfl}}_tol{{tol}}.nc",
+        touch(f"{RES}/bench/runs/le_dx{{dx}}_cfl{{cfl}}_tol{{tol}}.done"),
     log:
         f"{RES}/logs/bench/le_dx{{dx}}_cfl{{cfl}}_tol{{tol}}.log",
     params:
+        out=lambda w: f"{RES}/bench/runs/le_dx{w.dx}_cfl{w.cfl}_tol{w.tol}.nc",
         t_end=lambda w: (f"--t-end {RUNS[MAIN_LE[min(MAIN_LE)]]['t_end']}"
                          if "t_end" in RUNS[MAIN_LE[min(MAIN_LE)]] else ""),
     threads: 1
@@ -35,7 +40,8 @@ rule bench_run:
     shell:
         "NUMBA_NUM_THREADS={threads} mfisph run {input.scene} --dx {wildcards.dx} "
         "--turbulence on {params.t_end} --set cfl={wildcards.cfl} "
-        "--set ppe_rtol={wildcards.tol} --out {output} --progress on 2> {log}"
+        "--set ppe_rtol={wildcards.tol} --out {params.out} --overwrite --no-resume "
+        "--progress on 2> {log} || true"
 
 
 rule benchmark:
@@ -51,10 +57,11 @@ rule benchmark:
     log:
         f"{RES}/logs/benchmark.log",
     params:
+        runs=lambda w, input: bench_paths(input.runs),
         reference=traj(MAIN_LE[min(MAIN_LE)]),
         times=" ".join(map(str, config["lock_times"])),
     shell:
-        "mfisph bench {input.runs} --reference {params.reference} --times {params.times} "
+        "mfisph bench {params.runs} --reference {params.reference} --times {params.times} "
         "--table {output.table} --plot {output.plot} --summary {output.summary} 2> {log}"
 
 
