@@ -129,7 +129,9 @@ def pareto_plot(rows, out, default_cfl=0.1, default_rtol=1e-8):
                             "front speed error vs theory (fraction)")):
         plotted = False
         for name, rs in groups.items():
-            rs = sorted((r for r in rs if np.isfinite(r[key])), key=lambda r: r["wall_time_s"])
+            # the reference run has zero error against itself: leave it off the log axis
+            rs = sorted((r for r in rs if np.isfinite(r[key]) and r[key] > 0),
+                        key=lambda r: r["wall_time_s"])
             if rs:
                 plotted = True
                 ax.plot([r["wall_time_s"] for r in rs], [max(r[key], 1e-4) for r in rs], "o-",
