@@ -193,10 +193,11 @@ class Model:
             ay += ty
             diag.nu_t = nu_t
             self._nu_t = nu_t
-        acc = np.zeros((2, ps.n))
-        acc[0, :nf] = ax + gx
-        acc[1, :nf] = ay + gy
-        self._acc = acc
+        if num.wall_pressure == "neumann":  # the predicted acceleration its dummies need
+            acc = np.zeros((2, ps.n))
+            acc[0, :nf] = ax + gx
+            acc[1, :nf] = ay + gy
+            self._acc = acc
         u0 = ps.u[:nf].copy()
         v0 = ps.v[:nf].copy()
         x0 = ps.x[:nf].copy()
@@ -239,7 +240,9 @@ class Model:
             dry[dummy] = surface[ps.parent[dummy]]
         else:
             dry[dummy] = True
-        lmat = gradient_correction(*nb, *geom[:2], geom[3], ps.vol, nf, dry)
+        lmat = None
+        if num.ppe_laplacian == "consistent" or num.pressure_gradient.startswith("corrected"):
+            lmat = gradient_correction(*nb, *geom[:2], geom[3], ps.vol, nf, dry)
         if num.ppe_laplacian == "consistent":
             A, rhs = self.consistent_system(nb, geom, dry, lmat, row_particle, row_of, n_star,
                                             dt)
