@@ -116,14 +116,18 @@ def pareto_plot(rows, out, default_cfl=0.1, default_rtol=1e-8):
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import matplotlib.ticker  # noqa: F401
 
     fig, axs = plt.subplots(1, 2, figsize=(10, 4))
-    groups = {
-        "resolution": [r for r in rows if r["cfl"] == default_cfl
-                       and r["ppe_rtol"] == default_rtol],
-        "time-step factor": [r for r in rows if r["cfl"] != default_cfl],
-        "PPE tolerance": [r for r in rows if r["ppe_rtol"] != default_rtol],
-    }
+    base = [r for r in rows if r["cfl"] == default_cfl and r["ppe_rtol"] == default_rtol]
+    groups = {"resolution": base}
+    for dx in sorted({r["dx"] for r in rows if r["cfl"] != default_cfl
+                      or r["ppe_rtol"] != default_rtol}):
+        ref = [r for r in base if r["dx"] == dx]
+        groups[f"cfl, dx = {dx:g}"] = ref + [r for r in rows if r["dx"] == dx
+                                             and r["cfl"] != default_cfl]
+        groups[f"PPE rtol, dx = {dx:g}"] = ref + [r for r in rows if r["dx"] == dx
+                                                 and r["ppe_rtol"] != default_rtol]
     for ax, key, label in ((axs[0], "front_err_vs_finest_m", "front error vs finest run (m)"),
                            (axs[1], "front_speed_err_vs_theory",
                             "front speed error vs theory (fraction)")):
@@ -144,6 +148,8 @@ def pareto_plot(rows, out, default_cfl=0.1, default_rtol=1e-8):
         if plotted:
             ax.set_xscale("log")
             ax.set_yscale("log")
+            ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+            ax.yaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         ax.set_xlabel("wall time (s)")
         ax.set_ylabel(label)
         ax.grid(alpha=0.3, which="both")
