@@ -26,14 +26,15 @@ def _cell_index(x, y, xmin, ymin, size, ncx, ncy):
 
 
 @njit(cache=True, parallel=True)
-def _count(x, y, radius2, cell, order, start, ncx, ncy):
+def _scan(x, y, radius2, cell, order, start, ncx, ncy, offsets, nbr, write):
+    """One pass over the 3 x 3 cells of every particle: count the neighbours into
+    ``offsets[i + 1]`` (write=False) or store them from ``offsets[i]`` on (write=True)."""
     n = x.shape[0]
-    count = np.zeros(n, dtype=np.int64)
     for i in prange(n):
         c = cell[i]
         cx = c % ncx
         cy = c // ncx
-        k = 0
+        k = offsets[i] if write else 0
         for dy in range(-1, 2):
             yy = cy + dy
             if yy < 0 or yy >= ncy:
@@ -50,37 +51,11 @@ def _count(x, y, radius2, cell, order, start, ncx, ncy):
                     rx = x[i] - x[j]
                     ry = y[i] - y[j]
                     if rx * rx + ry * ry < radius2:
+                        if write:
+                            nbr[k] = j
                         k += 1
-        count[i] = k
-    return count
-
-
-@njit(cache=True, parallel=True)
-def _fill(x, y, radius2, cell, order, start, ncx, ncy, offsets, nbr):
-    n = x.shape[0]
-    for i in prange(n):
-        c = cell[i]
-        cx = c % ncx
-        cy = c // ncx
-        k = offsets[i]
-        for dy in range(-1, 2):
-            yy = cy + dy
-            if yy < 0 or yy >= ncy:
-                continue
-            for dx in range(-1, 2):
-                xx = cx + dx
-                if xx < 0 or xx >= ncx:
-                    continue
-                cc = yy * ncx + xx
-                for s in range(start[cc], start[cc + 1]):
-                    j = order[s]
-                    if j == i:
-                        continue
-                    rx = x[i] - x[j]
-                    ry = y[i] - y[j]
-                    if rx * rx + ry * ry < radius2:
-                        nbr[k] = j
-                        k += 1
+        if not write:
+            offsets[i + 1] = k
 
 
 def find_neighbours(x: np.ndarray, y: np.ndarray, radius: float):
@@ -103,9 +78,10 @@ def find_neighbours(x: np.ndarray, y: np.ndarray, radius: float):
     start = np.zeros(ncx * ncy + 1, dtype=np.int64)
     np.cumsum(np.bincount(cell, minlength=ncx * ncy), out=start[1:])
     r2 = radius * radius
-    count = _count(x, y, r2, cell, order, start, ncx, ncy)
     offsets = np.zeros(n + 1, dtype=np.int64)
-    np.cumsum(count, out=offsets[1:])
+    empty = np.zeros(0, dtype=np.int64)
+    _scan(x, y, r2, cell, order, start, ncx, ncy, offsets, empty, False)
+    np.cumsum(offsets, out=offsets)
     nbr = np.empty(offsets[-1], dtype=np.int64)
-    _fill(x, y, r2, cell, order, start, ncx, ncy, offsets, nbr)
+    _scan(x, y, r2, cell, order, start, ncx, ncy, offsets, nbr, True)
     return offsets, nbr
