@@ -47,38 +47,30 @@ class Numerics:
         eq-10 density differs from its own rest density by more than this fraction of the
         smallest density gap between the scene's fluids. Default 0.1.
     ppe_solver : str
-        ``"amg"`` (pyamg smoothed aggregation preconditioning BiCGSTAB) or ``"direct"``
-        (SuperLU). Default ``"amg"``.
+        ``"amg"`` (smoothed-aggregation AMG preconditioning BiCGSTAB, :mod:`mfisph.amg`) or
+        ``"direct"`` (SuperLU, for reference). Default ``"amg"``.
     ppe_rtol : float
-        Relative residual the iterative PPE solve must reach. Default 1e-8.
+        Relative residual ||b - A p|| / ||b|| the iterative PPE solve must reach. Default 1e-6:
+        the lock-exchange front moved < 1 mm between 1e-4 and 1e-8 (``snakemake benchmark``),
+        and 1e-6 still puts the hydrostatic pressure error far below the discretisation's.
+    ppe_rebuild_every : int
+        Rebuild the AMG hierarchy every this many steps (and whenever a solve needs over
+        twice the iterations of the first one after a rebuild); in between only the
+        fine-level matrix is swapped in. Default 20 (10^4 unknowns: the set-up is ~3 times
+        a solve, and the iteration count grew by ~1 over 20 steps).
     ppe_maxiter : int
         Iteration cap; not reaching ``ppe_rtol`` stops the run with an error. Default 200.
     wall_layers : int
         Layers of solid particles (1 wall + dummies); 0 means ceil(2h/dx), enough to give
         every near-wall fluid particle a full kernel support. Default 0.
-    wall_pressure : str
-        How dummy particles get pressure: ``"hydrostatic"`` (their wall parent's pressure
-        plus rho_w g . (r_d - r_w), the discrete Neumann condition) or ``"mirror"`` (the
-        parent's pressure, Shao & Lo 2003). Default ``"hydrostatic"``.
     pressure_gradient : str
         ``"volume_symmetric"``: (1/rho_a) sum V_b (P_a + P_b) grad W (Colagrossi & Landrini
         2003; equals eq 11 for one fluid but has no spurious force at a density jump);
         ``"local_symmetric"``: the same with both pressures measured from the lowest pressure
         among a and its neighbours (``operators.pressure_acceleration``); ``"difference"``:
-        (P_b - P_a); ``"corrected"`` / ``"corrected_symmetric"``: renormalised (Bonet & Lok
-        1999) difference / symmetric forms. Default ``"local_symmetric"``: the plain
-        symmetric form diverged at the bed of a 0.5 m deep tank, the difference and corrected
-        forms let particles pair and leak through walls.
-    ppe_laplacian : str
-        ``"consistent"``: the PPE matrix is the exact linearisation -D G of the density change
-        through the corrected pressure gradient (see ``Model.consistent_system``);
-        ``"eq12"``: the paper's eq-12 Laplacian. Default ``"consistent"``: with eq 12 the
-        lock exchange went unstable at every resolution and time step tried.
-    ppe_blend : float
-        With the consistent PPE, the weight eps of the eq-12 Laplacian blended in:
-        A = (1 - eps)(-D G) + eps n0 rho K12. -D G alone has the odd-even (checkerboard)
-        null space of collocated gradients; K12 removes it and both agree on smooth fields.
-        Default 0.1.
+        (P_b - P_a). Default ``"local_symmetric"``: the plain symmetric form diverged at the
+        bed of a 0.5 m deep tank; the difference form (and the renormalised forms of Bonet &
+        Lok 1999, tried and removed) let particles pair and leak through walls.
     position_update : str
         ``"central"``: r(t+dt) = r + (u + u(t+dt))/2 dt, the paper's eq 9; ``"projected"``:
         r(t+dt) = r + u(t+dt) dt, the positions whose density the PPE corrected.
@@ -88,15 +80,16 @@ class Numerics:
         Default 0 (0.02 halved the still-tank pressure error but doubled the spurious
         velocity of the stratified tank).
     ppe_source : str
-        Right-hand side of the PPE: ``"density"`` (the paper's eq 7), ``"divergence"``
-        (div u*/dt) or ``"mixed"`` (divergence plus ``density_relaxation`` times the
-        compressive part of eq 7). Default ``"mixed"``; see :meth:`Model.ppe_source`.
+        Right-hand side of the PPE: ``"density"`` (the paper's eq 7 with the summed number
+        density) or ``"continuity"`` (eq 7 with the number density integrated by continuity,
+        plus the predicted divergence). Default ``"continuity"``: with ``"density"`` the
+        lock exchange went unstable at every resolution tried (the truncated support below
+        the free surface reads as a density error); see :meth:`Model.ppe_source`. Dummy
+        particles always mirror their wall parent's pressure (Shao & Lo 2003); a hydrostatic
+        and a Neumann (Adami et al. 2012) extrapolation were tried and removed: both leaked
+        at the bed corners of the lock exchange.
     density_relaxation : float
         Weight of the density-invariant term (1 = the paper's eq 7). Default 1.0.
-    gradient_dummies : bool
-        Whether dummy particles enter the (corrected) pressure gradient. False: only fluid
-        and wall particles, whose pressures the PPE solved, and the renormalisation fills in
-        the truncated support. Default True (False under-supports near-wall fluid).
     compression_only : bool
         Keep only the compressive part of the density error, max(n* - n0, 0), in the PPE
         source (as IISPH does). An expanded particle then asks for no suction, which matters
@@ -115,9 +108,6 @@ class Numerics:
     c_i : float
         Yoshizawa constant for the SPS turbulent kinetic energy K = C_I dx^2 |S|^2 in eq 14
         (SPHysics value, the code the paper cites). Default 0.0066.
-    neighbour_skin : float
-        Extra search radius, in units of dx, so one neighbour list serves both the start
-        and predicted positions of a step. Default 0.3.
     initial_jitter : float
         Displace every fluid particle at t = 0 by a uniform random amount up to this fraction
         of dx in x and y (seeded, so runs stay reproducible); for stress tests. Default 0.
@@ -135,24 +125,20 @@ class Numerics:
     free_surface_threshold: float = 0.9
     interface_tolerance: float = 0.1
     ppe_solver: str = "amg"
-    ppe_rtol: float = 1e-8
+    ppe_rtol: float = 1e-6
     ppe_maxiter: int = 200
+    ppe_rebuild_every: int = 20
     wall_layers: int = 0
-    wall_pressure: str = "mirror"
     pressure_gradient: str = "local_symmetric"
-    ppe_laplacian: str = "eq12"
     density_reinit: float = 0.0
     position_update: str = "central"
-    ppe_blend: float = 0.1
     ppe_source: str = "continuity"
     density_relaxation: float = 1.0
-    gradient_dummies: bool = True
     compression_only: bool = True
     clamp_negative_pressure: bool = True
     wall_guard: bool = True
     shifting: float = 0.0
     c_i: float = 0.0066
-    neighbour_skin: float = 0.3
     initial_jitter: float = 0.0
     max_speed: float = 20.0
 
@@ -168,12 +154,9 @@ class Numerics:
 CHOICES = {
     "kernel": ("wendland_c2", "cubic_spline"),
     "ppe_solver": ("amg", "direct"),
-    "ppe_source": ("continuity", "mixed", "density", "divergence"),
-    "ppe_laplacian": ("consistent", "eq12"),
+    "ppe_source": ("continuity", "density"),
     "position_update": ("central", "projected"),
-    "wall_pressure": ("neumann", "hydrostatic", "mirror"),
-    "pressure_gradient": ("local_symmetric", "corrected_symmetric", "corrected",
-                          "volume_symmetric", "difference"),
+    "pressure_gradient": ("local_symmetric", "volume_symmetric", "difference"),
 }
 
 NU_WATER = 1.0e-6

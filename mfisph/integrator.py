@@ -24,9 +24,7 @@ from .geometry import Particles, build_particles, solid_layers
 from .kernels import KERNELS, kernel_w
 from .neighbours import find_neighbours
 from .operators import (
-    corrected_pressure_acceleration,
     fluid_solid_density,
-    gradient_correction,
     number_density,
     pair_geometry,
     pressure_acceleration,
@@ -35,14 +33,7 @@ from .operators import (
     velocity_divergence,
     viscous_acceleration,
 )
-from .pressure import (
-    KIND_DUMMY,
-    KIND_FLUID,
-    PressureSolver,
-    assemble,
-    density_change_matrix,
-    gradient_matrix,
-)
+from .pressure import KIND_DUMMY, KIND_FLUID, PressureSolver, assemble
 from .surfaces import interface_flags
 from .turbulence import make_closure
 
@@ -72,21 +63,11 @@ class Diagnostics:
 
 
 @njit(cache=True, parallel=True)
-def _dummy_pressure(p, kind, parent, p_offset):
+def _dummy_pressure(p, kind, parent):
+    """Dummies mirror their wall parent's pressure (Shao & Lo 2003)."""
     for i in prange(p.shape[0]):
         if kind[i] == KIND_DUMMY:
-            p[i] = p[parent[i]] + p_offset[i]
-
-
-@njit(cache=True, parallel=True)
-def _dummy_offsets(x, y, kind, parent, rho, ax, ay, out):
-    """P_d - P_w = rho_w (r_d - r_w) . a_w for each dummy d with wall parent w, Pa."""
-    for i in prange(x.shape[0]):
-        if kind[i] == KIND_DUMMY:
-            q = parent[i]
-            out[i] = rho[q] * (ax[q] * (x[i] - x[q]) + ay[q] * (y[i] - y[q]))
-        else:
-            out[i] = 0.0
+            p[i] = p[parent[i]]
 
 
 @dataclass
@@ -104,6 +85,9 @@ class Model:
     gravity: tuple
     track_interfaces: bool
     detect_surface: bool
+    row_particle: np.ndarray  # the PPE rows: every fluid and wall particle, fixed for a run
+    row_of: np.ndarray  # particle -> PPE row (-1 for dummies)
+    steps_done: int = 0
     timers: dict = field(default_factory=lambda: dict.fromkeys(PHASES, 0.0))
 
     @classmethod
@@ -125,10 +109,15 @@ class Model:
             for j in range(-rng, rng + 1):
                 n0 += kernel_w(math.hypot(i * dx, j * dx), h, code)
         closure = make_closure(scene.turbulence_model, scene.cs, num.c_i, dx)
-        solver = PressureSolver(num.ppe_solver, num.ppe_rtol, num.ppe_maxiter)
+        solver = PressureSolver(num.ppe_solver, num.ppe_rtol, num.ppe_maxiter,
+                                num.ppe_rebuild_every)
+        row_particle = np.flatnonzero(ps.kind != KIND_DUMMY).astype(np.int64)
+        row_of = np.full(ps.n, -1, dtype=np.int64)
+        row_of[row_particle] = np.arange(row_particle.shape[0])
         return cls(scene=scene, dx=dx, numerics=num, particles=ps, h=h, n0=n0,
                    closure=closure, solver=solver, gravity=tuple(scene.gravity),
-                   track_interfaces=len(scene.fluids) > 1, detect_surface=scene.free_surface)
+                   track_interfaces=len(scene.fluids) > 1, detect_surface=scene.free_surface,
+                   row_particle=row_particle, row_of=row_of)
 
     # -- the step -------------------------------------------------------------------------
 
@@ -193,11 +182,6 @@ class Model:
             ay += ty
             diag.nu_t = nu_t
             self._nu_t = nu_t
-        if num.wall_pressure == "neumann":  # the predicted acceleration its dummies need
-            acc = np.zeros((2, ps.n))
-            acc[0, :nf] = ax + gx
-            acc[1, :nf] = ay + gy
-            self._acc = acc
         u0 = ps.u[:nf].copy()
         v0 = ps.v[:nf].copy()
         x0 = ps.x[:nf].copy()
@@ -227,68 +211,29 @@ class Model:
         else:
             surface = np.zeros(ps.n, dtype=bool)
             surface[int(np.argmax(np.where(is_fluid, ps.y, -np.inf)))] = True  # pin the level
-        unknown = (~surface) & (ps.kind != KIND_DUMMY)
-        row_particle = np.flatnonzero(unknown).astype(np.int64)
-        row_of = np.full(ps.n, -1, dtype=np.int64)
-        row_of[row_particle] = np.arange(row_particle.shape[0])
-        p_offset, uw, vw = self.wall_state(nb, geom, w0, is_fluid, dt)
-        source = self.ppe_source(nb, geom, n_star, dt, uw, vw)
-        dry = surface.copy()
-        dry[:nf] = False
-        dummy = ps.kind == KIND_DUMMY
-        if num.gradient_dummies and num.ppe_laplacian == "eq12":
-            dry[dummy] = surface[ps.parent[dummy]]
-        else:
-            dry[dummy] = True
-        lmat = None
-        if num.ppe_laplacian == "consistent" or num.pressure_gradient.startswith("corrected"):
-            lmat = gradient_correction(*nb, *geom[:2], geom[3], ps.vol, nf, dry)
-        if num.ppe_laplacian == "consistent":
-            A, rhs = self.consistent_system(nb, geom, dry, lmat, row_particle, row_of, n_star,
-                                            dt)
-            eps = num.ppe_blend
-            if eps > 0.0:
-                kr, kc, kv, kb = assemble(*nb, geom[3], ps.vol, ps.rho, ps.kind, ps.parent,
-                                          p_offset, row_of, np.zeros(ps.n),
-                                          row_particle.shape[0], row_particle)
-                import scipy.sparse as sps
-
-                K = sps.csr_matrix((kv, (kr, kc)), shape=A.shape)
-                scale = eps * self.n0 * ps.rho0[:nf].mean()
-                A = (1.0 - eps) * A + scale * K
-                rhs = rhs + scale * kb
-            rows = cols = vals = None
-        else:
-            rows, cols, vals, rhs = assemble(*nb, geom[3], ps.vol, ps.rho, ps.kind, ps.parent,
-                                             p_offset, row_of, source, row_particle.shape[0],
-                                             row_particle)
+        source = self.ppe_source(nb, geom, n_star, dt)
+        indptr, indices, data, rhs = assemble(*nb, geom[3], ps.vol, ps.rho, ps.kind, ps.parent,
+                                         self.row_of, surface, source,
+                                         self.row_particle.shape[0], self.row_particle)
         t4 = time.perf_counter()
         tm["ppe_assembly"] += t4 - t3
 
         # pressure (eq 7, 12): fluid and wall unknowns, P = 0 on the free surface
-        if rows is None:
-            sol = self.solver.solve_matrix(A, rhs)
-        else:
-            sol = self.solver.solve(rows, cols, vals, rhs)
+        sol = self.solver.solve(indptr, indices, data, rhs, self.steps_done)
         ps.p[:] = 0.0
-        ps.p[row_particle] = sol.p
+        ps.p[self.row_particle] = sol.p
+        ps.p[surface] = 0.0
         if num.clamp_negative_pressure:
             np.maximum(ps.p, 0.0, out=ps.p)
-        _dummy_pressure(ps.p, ps.kind, ps.parent, p_offset)
+        _dummy_pressure(ps.p, ps.kind, ps.parent)
         t5 = time.perf_counter()
         tm["ppe_solve"] += t5 - t4
 
         # correct (eq 8, 11) at r*, then move with the central scheme (eq 9)
-        if num.pressure_gradient in ("corrected", "corrected_symmetric"):
-            pax, pay = corrected_pressure_acceleration(*nb, *geom[:2], geom[3], ps.vol, ps.rho,
-                                                       ps.p, nf, dry, *lmat,
-                                                       1.0 if num.pressure_gradient ==
-                                                       "corrected_symmetric" else -1.0)
-        else:
-            pax, pay = pressure_acceleration(
-                *nb, *geom[:2], geom[3], ps.vol, ps.rho, ps.p, nf,
-                num.pressure_gradient in ("volume_symmetric", "local_symmetric"),
-                num.pressure_gradient == "local_symmetric")
+        pax, pay = pressure_acceleration(
+            *nb, *geom[:2], geom[3], ps.vol, ps.rho, ps.p, nf,
+            num.pressure_gradient in ("volume_symmetric", "local_symmetric"),
+            num.pressure_gradient == "local_symmetric")
         ps.u[:nf] += pax * dt
         ps.v[:nf] += pay * dt
         if num.position_update == "central":
@@ -329,6 +274,7 @@ class Model:
                                              num.interface_tolerance)
         diag.surface = surface[:nf]
         tm["correction"] += time.perf_counter() - t5
+        self.steps_done += 1
         return StepInfo(dt, "", sol.iterations, sol.residual), diag
 
     wall_corrections = 0
@@ -386,107 +332,31 @@ class Model:
         ps.x[:nf] += sx
         ps.y[:nf] += sy
 
-    def consistent_system(self, nb, geom, skip, lmat, row_particle, row_of, n_star, dt):
-        """The PPE as the exact linearisation of eq 7: (-D G) P = (n* - n0) / dt^2.
-
-        G maps pressures to the corrected pressure accelerations that the correction step
-        will apply; D maps those accelerations (times dt^2) to the change of number density of
-        every PPE row. Solving it removes the predicted density error to first order, whatever
-        the particle disorder, so a density error is never over-corrected (the eq-12 Laplacian
-        is a different discretisation of the same operator, and the mismatch amplifies noise
-        by a factor that grows as dt shrinks). Wall rows ask that the walls are not compressed
-        (paper 4.1); wall pressures push the fluid through G.
-        """
-        import scipy.sparse as sps
-
-        ps = self.particles
-        nf = ps.nfluid
-        off, nbr = nb
-        gr, gc, gv = gradient_matrix(off, nbr, *geom[:2], geom[3], ps.vol, ps.rho, nf, skip,
-                                     *lmat)
-        # columns: only unknown particles (surface P = 0 drops out, dummies never enter G)
-        keep = row_of[gc] >= 0
-        nrows = row_particle.shape[0]
-        G = sps.csr_matrix((gv[keep], (gr[keep], row_of[gc[keep]])), shape=(2 * nf, nrows))
-        dr, dc, dv = density_change_matrix(off, nbr, *geom[:2], geom[3], nf, row_particle)
-        D = sps.csr_matrix((dv, (dr, dc)), shape=(nrows, 2 * nf))
-        A = -(D @ G)
-        err = n_star[row_particle] - self.n0
-        if self.numerics.compression_only:
-            err = np.maximum(err, 0.0)
-        rhs = err / (dt * dt)
-        return A.tocsr(), rhs
-
-    def wall_state(self, nb, geom, w0, is_fluid, dt):
-        """Dummy-pressure offsets and the solid velocities the PPE source sees.
-
-        ``neumann`` (default): the fluid's predicted acceleration a* = g + viscous + SPS
-        (eq 4) is extrapolated onto each wall particle (Shepard average) and its dummies get
-        P_d = P_w + rho_w (r_d - r_w) . a*_w, the discrete dP/dn = rho a*.n of Adami et al.
-        (2012); at rest a* = g and this is hydrostatic. (Including u/dt in a*, to cancel the
-        normal velocity in one step, turned velocity noise at the bed into pressure
-        spikes.) The source then sees the extrapolated u* on the
-        solids, so the wall is not counted twice. ``hydrostatic``: a* = g. ``mirror``:
-        P_d = P_w and solids at rest (Shao & Lo 2003).
-        """
-        ps, num = self.particles, self.numerics
-        gx, gy = self.gravity
-        p_offset = np.zeros(ps.n)
-        uw = np.zeros(ps.n)
-        vw = np.zeros(ps.n)
-        if num.wall_pressure == "mirror":
-            return p_offset, uw, vw
-        if num.wall_pressure == "neumann":
-            off, nbr = nb
-            uw = shepard_fluid_density(off, nbr, geom[2], w0, ps.u, is_fluid, 0.0)
-            vw = shepard_fluid_density(off, nbr, geom[2], w0, ps.v, is_fluid, 0.0)
-            ax = shepard_fluid_density(off, nbr, geom[2], w0, self._acc[0], is_fluid, gx)
-            ay = shepard_fluid_density(off, nbr, geom[2], w0, self._acc[1], is_fluid, gy)
-            dummy = ps.kind == KIND_DUMMY
-            for arr in (uw, vw, ax, ay):
-                arr[dummy] = arr[ps.parent[dummy]]
-        else:
-            ax, ay = np.full(ps.n, gx), np.full(ps.n, gy)
-        _dummy_offsets(ps.x, ps.y, ps.kind, ps.parent, ps.rho, ax, ay, p_offset)
-        nf = ps.nfluid
-        uw[:nf] = ps.u[:nf]
-        vw[:nf] = ps.v[:nf]
-        if num.wall_pressure == "hydrostatic":
-            uw[nf:] = 0.0
-            vw[nf:] = 0.0
-        return p_offset, uw, vw
-
-    def ppe_source(self, nb, geom, n_star, dt, uw, vw):
+    def ppe_source(self, nb, geom, n_star, dt):
         """Right-hand side of eq 7, 1/s^2, for every particle.
 
-        ``density``: the paper's (n0 - n*)/(n0 dt^2). ``divergence``: div u*/dt (Cummins &
-        Rudman 1999). ``mixed`` (default): div u*/dt + gamma (n0 - n*)/(n0 dt^2) with the
-        density term kept only where the particle is compressed, so the truncated support
-        next to the free surface (n = 0.995 n0 on the second row) does not read as suction.
+        ``density``: the paper's (n0 - n*)/(n0 dt^2) with n* the summed number density at
+        the predicted positions (only its compressive part with ``compression_only``).
+        ``continuity`` (default): the same density-invariant term, but with the number
+        density integrated by continuity (``n_int``) instead of summed, plus the divergence
+        of the predicted velocity: gamma (n0 - n_int)/(n0 dt^2) + (n_int/n0) div u*/dt. The
+        summed n* of a disordered or truncated support (n = 0.995 n0 on the second row
+        below the surface) reads as a density error no displacement can remove; n_int only
+        changes when the flow compresses.
         """
-        kind = self.numerics.ppe_source
-        ps = self.particles
-        if kind == "continuity":
+        ps, num = self.particles, self.numerics
+        if num.ppe_source == "continuity":
             vel_u, vel_v = ps.u.copy(), ps.v.copy()
             vel_u[ps.nfluid:] = 0.0
             vel_v[ps.nfluid:] = 0.0
             div = velocity_divergence(*nb, *geom[:2], geom[3], ps.vol, vel_u, vel_v)
             n_int = self.n_int
-            return (self.numerics.density_relaxation * (self.n0 - n_int) / (self.n0 * dt * dt)
+            return (num.density_relaxation * (self.n0 - n_int) / (self.n0 * dt * dt)
                     + n_int * div / (self.n0 * dt))
         dens = (self.n0 - n_star) / (self.n0 * dt * dt)
-        if kind == "density":
-            if self.numerics.compression_only:
-                dens = np.minimum(dens, 0.0)
-            return self.numerics.density_relaxation * dens
-        if self.numerics.wall_pressure == "mirror":
-            uw, vw = ps.u.copy(), ps.v.copy()
-            uw[ps.nfluid:] = 0.0
-            vw[ps.nfluid:] = 0.0
-        div = velocity_divergence(*nb, *geom[:2], geom[3], ps.vol, uw, vw) / dt
-        if kind == "divergence":
-            return div
-        return div + self.numerics.density_relaxation * np.minimum(dens, 0.0)
+        if num.compression_only:
+            dens = np.minimum(dens, 0.0)
+        return num.density_relaxation * dens
 
     def check(self, t: float, step: int) -> None:
         """Stop with :class:`Divergence` on NaN, escaped or runaway particles."""

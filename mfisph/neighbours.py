@@ -58,12 +58,60 @@ def _scan(x, y, radius2, cell, order, start, ncx, ncy, offsets, nbr, write):
             offsets[i + 1] = k
 
 
+@njit(cache=True, parallel=True)
+def _scan_buffer(x, y, radius2, cell, order, start, ncx, ncy, buf, counts):
+    """Single pass into a fixed-width buffer ``buf[i, :]``; ``counts[i]`` may exceed the
+    width, in which case the caller falls back to the two-pass :func:`_scan`."""
+    n = x.shape[0]
+    cap = buf.shape[1]
+    for i in prange(n):
+        c = cell[i]
+        cx = c % ncx
+        cy = c // ncx
+        k = 0
+        for dy in range(-1, 2):
+            yy = cy + dy
+            if yy < 0 or yy >= ncy:
+                continue
+            for dx in range(-1, 2):
+                xx = cx + dx
+                if xx < 0 or xx >= ncx:
+                    continue
+                cc = yy * ncx + xx
+                for s in range(start[cc], start[cc + 1]):
+                    j = order[s]
+                    if j == i:
+                        continue
+                    rx = x[i] - x[j]
+                    ry = y[i] - y[j]
+                    if rx * rx + ry * ry < radius2:
+                        if k < cap:
+                            buf[i, k] = j
+                        k += 1
+        counts[i] = k
+
+
+@njit(cache=True, parallel=True)
+def _compact(buf, offsets, nbr):
+    for i in prange(offsets.shape[0] - 1):
+        o = offsets[i]
+        for k in range(offsets[i + 1] - o):
+            nbr[o + k] = buf[i, k]
+
+
+_WIDTH = 48
+"""Neighbour slots per particle of the single-pass search (a lattice at h = 1.3 dx has 20;
+a particle with more than this sends the search to the exact two-pass route)."""
+
+
 def find_neighbours(x: np.ndarray, y: np.ndarray, radius: float):
     """All pairs closer than ``radius`` (m), as CSR arrays ``(offsets, nbr)``.
 
     Cells have the size of ``radius``, so each particle scans its own and the 8 adjacent
-    cells. Particles outside the initial bounding box are clamped into border cells, which
-    keeps the search correct (only slower) for escaped particles.
+    cells, once, into a fixed-width buffer (two passes, count then fill, only where a
+    particle has more than ``_WIDTH`` neighbours). Particles outside the initial bounding
+    box are clamped into border cells, which keeps the search correct (only slower) for
+    escaped particles.
     """
     x = np.ascontiguousarray(x, dtype=np.float64)
     y = np.ascontiguousarray(y, dtype=np.float64)
@@ -79,6 +127,14 @@ def find_neighbours(x: np.ndarray, y: np.ndarray, radius: float):
     np.cumsum(np.bincount(cell, minlength=ncx * ncy), out=start[1:])
     r2 = radius * radius
     offsets = np.zeros(n + 1, dtype=np.int64)
+    buf = np.empty((n, _WIDTH), dtype=np.int64)
+    _scan_buffer(x, y, r2, cell, order, start, ncx, ncy, buf, offsets[1:])
+    if offsets[1:].max() <= _WIDTH:
+        np.cumsum(offsets, out=offsets)
+        nbr = np.empty(offsets[-1], dtype=np.int64)
+        _compact(buf, offsets, nbr)
+        return offsets, nbr
+    offsets[:] = 0
     empty = np.zeros(0, dtype=np.int64)
     _scan(x, y, r2, cell, order, start, ncx, ncy, offsets, empty, False)
     np.cumsum(offsets, out=offsets)

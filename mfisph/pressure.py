@@ -10,10 +10,13 @@ one fluid, and symmetric in a and b at an interface. The source uses the number 
 (Hu & Adams 2006) instead of the mass sum of eq 10, whose smearing across an interface would
 read as compression and make spurious interface pressure.
 
-Free-surface particles (paper 4.2) are Dirichlet rows with P = 0. Dummy particles behind the
-wall are not unknowns: their pressure is their wall parent's plus a hydrostatic offset
-``p_offset`` (the discrete Neumann condition dP/dn = rho g.n), which enters as a column of the
-parent and a constant on the right-hand side.
+The rows are fixed for a whole run: every fluid and wall particle, in particle order.
+Free-surface particles (paper 4.2) are Dirichlet rows, P = 0: their row keeps only its
+diagonal and their column is dropped from the other rows (P = 0 is known). Keeping them as
+rows, rather than removing them, keeps the matrix size constant as the surface moves, so
+one AMG hierarchy serves many steps (:class:`PressureSolver`). Dummy particles behind the
+wall are not unknowns: they mirror their wall parent's pressure (Shao & Lo 2003), so their
+coefficient is added to the parent's column.
 """
 
 from __future__ import annotations
@@ -21,10 +24,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pyamg
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from numba import njit, prange
+
+from .amg import Hierarchy
 
 KIND_FLUID, KIND_WALL, KIND_DUMMY = 0, 1, 2
 
@@ -39,52 +43,79 @@ class PressureSolveError(RuntimeError):
 
 
 @njit(cache=True, parallel=True)
-def assemble(offsets, nbr, dwr, vol, rho, kind, parent, p_offset, row_of, source, nrows,
+def assemble(offsets, nbr, dwr, vol, rho, kind, parent, row_of, dirichlet, source, nrows,
              row_particle):
-    """COO triplets and right-hand side of the PPE for the unknown particles.
+    """The PPE (eq 7 with the eq-12 Laplacian) as CSR arrays and right-hand side.
 
     ``source`` is the right-hand side of eq 7, div(grad P / rho) = source (1/s^2), per
-    particle. Returns (rows, cols, vals, rhs). Sign convention: the matrix is the negative
-    Laplacian, so it has a positive diagonal and compression gives a positive pressure.
+    particle; ``dirichlet`` marks the particles held at P = 0. Returns (indptr, indices,
+    data, rhs) with sorted, duplicate-free columns in every row (dummies of one wall particle
+    are merged into its column), ready for ``scipy.sparse.csr_matrix`` without conversion.
+    Sign convention: the matrix is the negative Laplacian, so it has a positive diagonal and
+    compression gives a positive pressure.
     """
-    nnz_row = np.empty(nrows + 1, dtype=np.int64)
-    nnz_row[0] = 0
+    bound = np.empty(nrows + 1, dtype=np.int64)
+    bound[0] = 0
     for r in range(nrows):
         a = row_particle[r]
-        nnz_row[r + 1] = nnz_row[r] + (offsets[a + 1] - offsets[a]) + 1
-    total = nnz_row[nrows]
-    rows = np.empty(total, dtype=np.int64)
-    cols = np.empty(total, dtype=np.int64)
-    vals = np.empty(total)
+        bound[r + 1] = bound[r] + (offsets[a + 1] - offsets[a]) + 1
+    cols = np.empty(bound[nrows], dtype=np.int64)
+    vals = np.empty(bound[nrows])
+    count = np.empty(nrows, dtype=np.int64)
     rhs = np.empty(nrows)
     for r in prange(nrows):
         a = row_particle[r]
+        fixed = dirichlet[a]
         diag = 0.0
-        bsum = -source[a]
-        pos = nnz_row[r]
+        lo = bound[r]
+        m = 0
         for k in range(offsets[a], offsets[a + 1]):
             b = nbr[k]
             c = -vol[b] * 4.0 / (rho[a] + rho[b]) * dwr[k]
             diag += c
-            if kind[b] == KIND_DUMMY:
-                q = parent[b]
-                bsum += c * p_offset[b]
-                target = row_of[q]
-            else:
-                target = row_of[b]
-            rows[pos] = r
-            if target >= 0:
-                cols[pos] = target
-                vals[pos] = -c
-            else:
-                cols[pos] = r
-                vals[pos] = 0.0
-            pos += 1
-        rows[pos] = r
-        cols[pos] = r
-        vals[pos] = diag
-        rhs[r] = bsum
-    return rows, cols, vals, rhs
+            q = parent[b] if kind[b] == KIND_DUMMY else b
+            target = row_of[q]
+            if target == r:  # a dummy mirroring this very wall particle: P_d - P_a = 0
+                diag -= c
+                continue
+            if target < 0 or fixed or dirichlet[q]:
+                continue
+            # insert (target, -c) into the sorted run cols[lo:lo + m]
+            j = m
+            while j > 0 and cols[lo + j - 1] > target:
+                j -= 1
+            if j > 0 and cols[lo + j - 1] == target:
+                vals[lo + j - 1] -= c
+                continue
+            for t in range(m, j, -1):
+                cols[lo + t] = cols[lo + t - 1]
+                vals[lo + t] = vals[lo + t - 1]
+            cols[lo + j] = target
+            vals[lo + j] = -c
+            m += 1
+        j = m
+        while j > 0 and cols[lo + j - 1] > r:
+            j -= 1
+        for t in range(m, j, -1):
+            cols[lo + t] = cols[lo + t - 1]
+            vals[lo + t] = vals[lo + t - 1]
+        cols[lo + j] = r
+        vals[lo + j] = diag if diag > 0.0 else 1.0
+        count[r] = m + 1
+        rhs[r] = 0.0 if fixed else -source[a]
+    indptr = np.empty(nrows + 1, dtype=np.int64)
+    indptr[0] = 0
+    for r in range(nrows):
+        indptr[r + 1] = indptr[r] + count[r]
+    indices = np.empty(indptr[nrows], dtype=np.int64)
+    data = np.empty(indptr[nrows])
+    for r in prange(nrows):
+        lo = bound[r]
+        o = indptr[r]
+        for t in range(count[r]):
+            indices[o + t] = cols[lo + t]
+            data[o + t] = vals[lo + t]
+    return indptr, indices, data, rhs
 
 
 @dataclass
@@ -92,154 +123,84 @@ class PPESolution:
     p: np.ndarray
     iterations: int
     residual: float
+    rebuilt: bool = False
 
 
 class PressureSolver:
     """Solve A p = b for the PPE with the method named in :class:`~mfisph.defaults.Numerics`.
 
-    ``amg``: pyamg smoothed aggregation as the preconditioner of BiCGSTAB (the dummy mapping
-    makes A slightly non-symmetric, so plain CG is not safe). ``direct``: SuperLU.
+    ``amg``: smoothed-aggregation AMG (pyamg set-up) preconditioning BiCGSTAB, run compiled
+    (:mod:`mfisph.amg`); the dummy mapping makes A slightly non-symmetric, so plain CG is not
+    safe. The hierarchy is rebuilt when ``step % rebuild_every == 0``, when the matrix size
+    changes, when a solve needs more than twice the iterations of the first solve after the
+    last rebuild (plus two), or when a stale hierarchy fails to converge; in between, only the
+    fine-level matrix is swapped. Each solve starts from the previous solution. Because the
+    schedule depends on the step number and the solver state only, a run resumed from a
+    checkpoint taken where ``rebuild_due`` is true repeats the uninterrupted run bitwise.
+    ``direct``: SuperLU, for reference.
     """
 
-    def __init__(self, method: str = "amg", rtol: float = 1e-8, maxiter: int = 200):
+    def __init__(self, method: str = "amg", rtol: float = 1e-6, maxiter: int = 200,
+                 rebuild_every: int = 20):
         if method not in ("amg", "direct"):
             raise ValueError(f"unknown PPE solver {method!r} (known: amg, direct)")
         self.method = method
         self.rtol = rtol
         self.maxiter = maxiter
+        self.rebuild_every = max(int(rebuild_every), 1)
         self.total_iterations = 0
+        self.rebuilds = 0
+        self.guess = None
+        self._hierarchy = None
+        self._fresh_iterations = 0
 
-    def solve(self, rows, cols, vals, rhs, x0=None) -> PPESolution:
-        n = rhs.shape[0]
-        if n == 0:
-            return PPESolution(np.zeros(0), 0, 0.0)
-        A = sp.csr_matrix((vals, (rows, cols)), shape=(n, n))
-        A.sum_duplicates()
-        return self.solve_matrix(A, rhs, x0)
+    def rebuild_due(self, step: int) -> bool:
+        """Whether the solve of step number ``step`` (0-based) rebuilds on schedule."""
+        return self.method != "amg" or step % self.rebuild_every == 0
 
-    def solve_matrix(self, A, rhs, x0=None) -> PPESolution:
+    def solve(self, indptr, indices, data, rhs, step: int = 0) -> PPESolution:
+        """Solve the system given as CSR arrays (as :func:`assemble` returns them)."""
         n = rhs.shape[0]
-        if n == 0:
-            return PPESolution(np.zeros(0), 0, 0.0)
+        A = sp.csr_matrix((data, indices, indptr), shape=(n, n))
+        A.has_sorted_indices = True
+        A.has_canonical_format = True
+        return self.solve_matrix(A, rhs, step)
+
+    def solve_matrix(self, A, rhs, step: int = 0) -> PPESolution:
+        n = rhs.shape[0]
         bnorm = float(np.linalg.norm(rhs))
-        if bnorm == 0.0:
+        if n == 0 or bnorm == 0.0:
+            self.guess = np.zeros(n)
             return PPESolution(np.zeros(n), 0, 0.0)
+        rebuilt = False
         if self.method == "direct":
             p = spla.spsolve(A.tocsc(), rhs)
             res = float(np.linalg.norm(A @ p - rhs)) / bnorm
             its = 1
         else:
-            # pyamg estimates spectral radii from random vectors drawn from NumPy's global
-            # generator: seed it for the setup (and put it back) so runs are reproducible
-            rng_state = np.random.get_state()
-            np.random.seed(20161)
-            try:
-                ml = pyamg.smoothed_aggregation_solver(A, symmetry="nonsymmetric",
-                                                       max_coarse=50)
-            finally:
-                np.random.set_state(rng_state)
-            residuals = []
-            p = ml.solve(rhs, x0=x0, tol=self.rtol, maxiter=self.maxiter, accel="bicgstab",
-                         residuals=residuals)
-            res = float(np.linalg.norm(A @ p - rhs)) / bnorm
-            its = max(len(residuals) - 1, 0)
+            x0 = self.guess if self.guess is not None and self.guess.shape[0] == n else None
+            if x0 is None:
+                x0 = np.zeros(n)
+            h = self._hierarchy
+            stale = (h is None or self.rebuild_due(step) or h.vo[1] != n)
+            if not stale:
+                h.refresh(A)
+                p, its, res = h.solve(A, rhs, x0, self.rtol, self.maxiter)
+                stale = its < 0
+            if stale:
+                self._hierarchy = h = Hierarchy(A)
+                self.rebuilds += 1
+                rebuilt = True
+                p, its, res = h.solve(A, rhs, x0, self.rtol, self.maxiter)
+                self._fresh_iterations = its
+            elif its > 2 * self._fresh_iterations + 2:
+                self._hierarchy = None  # worn out: rebuild at the next solve
+            if its < 0:
+                its = self.maxiter
         self.total_iterations += its
         if not np.all(np.isfinite(p)) or res > max(100 * self.rtol, 1e-6):
             raise PressureSolveError(
                 f"pressure solve failed: relative residual {res:.3g} after {its} iterations",
                 res, its)
-        return PPESolution(p, its, res)
-
-
-@njit(cache=True, parallel=True)
-def gradient_matrix(offsets, nbr, rx, ry, dwr, vol, rho, nfluid, skip, lxx, lxy, lyx, lyy):
-    """COO triplets of G, the map P -> pressure acceleration of the fluid particles.
-
-    a_a = -(1/rho_a) L_a sum_b V_b (P_b - P_a) grad_a W_ab (the corrected pressure gradient),
-    rows 2a (x) and 2a + 1 (y), columns = particle indices. Neighbours with ``skip`` are left
-    out (dummies, dry walls). Units: m^2/kg, so G P is in m/s^2 for P in Pa.
-    """
-    nnz = np.empty(nfluid + 1, dtype=np.int64)
-    nnz[0] = 0
-    for a in range(nfluid):
-        nnz[a + 1] = nnz[a] + 2 * (offsets[a + 1] - offsets[a] + 1)
-    total = nnz[nfluid]
-    rows = np.empty(total, dtype=np.int64)
-    cols = np.empty(total, dtype=np.int64)
-    vals = np.zeros(total)
-    for a in prange(nfluid):
-        pos = nnz[a]
-        sx = 0.0
-        sy = 0.0
-        inv = -1.0 / rho[a]
-        for k in range(offsets[a], offsets[a + 1]):
-            b = nbr[k]
-            rows[pos] = 2 * a
-            rows[pos + 1] = 2 * a + 1
-            cols[pos] = b
-            cols[pos + 1] = b
-            if not skip[b]:
-                f = vol[b] * dwr[k]
-                gx = f * rx[k]
-                gy = f * ry[k]
-                cx = inv * (lxx[a] * gx + lxy[a] * gy)
-                cy = inv * (lyx[a] * gx + lyy[a] * gy)
-                vals[pos] = cx
-                vals[pos + 1] = cy
-                sx += cx
-                sy += cy
-            pos += 2
-        rows[pos] = 2 * a
-        rows[pos + 1] = 2 * a + 1
-        cols[pos] = a
-        cols[pos + 1] = a
-        vals[pos] = -sx
-        vals[pos + 1] = -sy
-    return rows, cols, vals
-
-
-@njit(cache=True, parallel=True)
-def density_change_matrix(offsets, nbr, rx, ry, dwr, nfluid, row_particle):
-    """COO triplets of D: (accelerations of the fluid) -> (n change)/dt^2 of the PPE rows.
-
-    dn_i / dt^2 = sum_j grad_i W_ij . (a_i - a_j) (the linearised number density change when
-    every fluid particle moves by dt^2 a; solids do not move). Row r is particle
-    ``row_particle[r]``; columns 2j, 2j + 1 are the acceleration components of fluid j.
-    """
-    nrows = row_particle.shape[0]
-    nnz = np.empty(nrows + 1, dtype=np.int64)
-    nnz[0] = 0
-    for r in range(nrows):
-        i = row_particle[r]
-        nnz[r + 1] = nnz[r] + 2 * (offsets[i + 1] - offsets[i] + 1)
-    total = nnz[nrows]
-    rows = np.empty(total, dtype=np.int64)
-    cols = np.zeros(total, dtype=np.int64)
-    vals = np.zeros(total)
-    for r in prange(nrows):
-        i = row_particle[r]
-        pos = nnz[r]
-        sx = 0.0
-        sy = 0.0
-        for k in range(offsets[i], offsets[i + 1]):
-            j = nbr[k]
-            gx = dwr[k] * rx[k]
-            gy = dwr[k] * ry[k]
-            rows[pos] = r
-            rows[pos + 1] = r
-            if j < nfluid:
-                cols[pos] = 2 * j
-                cols[pos + 1] = 2 * j + 1
-                vals[pos] = -gx
-                vals[pos + 1] = -gy
-            sx += gx
-            sy += gy
-            pos += 2
-        rows[pos] = r
-        rows[pos + 1] = r
-        if i < nfluid:
-            cols[pos] = 2 * i
-            cols[pos + 1] = 2 * i + 1
-            vals[pos] = sx
-            vals[pos + 1] = sy
-    return rows, cols, vals
+        self.guess = p
+        return PPESolution(p, its, res, rebuilt)

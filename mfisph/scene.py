@@ -267,7 +267,8 @@ def scene_from_dict(data: dict, source: str = "<dict>") -> Scene:
     except TypeError as exc:  # pragma: no cover - the schema catches unknown keys first
         raise SceneError(f"{source}: numerics: {exc}") from None
     for key in ("h_over_dx", "cfl", "visc_factor", "force_factor", "dt_max", "dt_min",
-                "ppe_rtol", "free_surface_threshold", "max_speed"):
+                "ppe_rtol", "ppe_maxiter", "ppe_rebuild_every", "free_surface_threshold",
+                "max_speed"):
         _positive(getattr(numerics, key), f"numerics.{key}")
     scene = Scene(
         name=data["name"], description=data.get("description", ""), fluids=tuple(fluids),

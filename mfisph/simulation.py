@@ -110,10 +110,12 @@ def _save_checkpoint(path, model, t, step, frame, next_out, fingerprint, wall):
     tmp = path.with_name(path.name + ".tmp")
     nu_t = model._nu_t if model._nu_t is not None else np.zeros(0)
     n_int = model._n_int if model._n_int is not None else np.zeros(0)
+    guess = model.solver.guess if model.solver.guess is not None else np.zeros(0)
     with open(tmp, "wb") as fh:
         np.savez(fh, x=ps.x, y=ps.y, u=ps.u, v=ps.v, p=ps.p, rho=ps.rho, nu_t=nu_t,
-                 n_int=n_int, wall_corrections=model.wall_corrections,
+                 n_int=n_int, ppe_guess=guess, wall_corrections=model.wall_corrections,
                  ppe_iterations=model.solver.total_iterations,
+                 ppe_rebuilds=model.solver.rebuilds,
                  t=t, step=step, frame=frame, next_out=next_out, wall=wall,
                  fingerprint=fingerprint, version=__version__)
         fh.flush()
@@ -195,9 +197,13 @@ def run(scene, out, *, progress=None, checkpoint_every=5.0, resume=True,
             model._nu_t = state["nu_t"].copy()
         if state["n_int"].size:
             model._n_int = state["n_int"].copy()
+        if state["ppe_guess"].size:
+            model.solver.guess = state["ppe_guess"].copy()
         model.wall_corrections = int(state["wall_corrections"])
         model.solver.total_iterations = int(state["ppe_iterations"])
+        model.solver.rebuilds = int(state["ppe_rebuilds"])
         t, step = float(state["t"]), int(state["step"])
+        model.steps_done = step
         k_out, wall_before = int(state["next_out"]), float(state["wall"])
         writer = TrajectoryWriter(out, ps, attrs, [f.name for f in scene.fluids], fields,
                                   resume_frames=int(state["frame"]))
@@ -234,7 +240,10 @@ def run(scene, out, *, progress=None, checkpoint_every=5.0, resume=True,
                 k_out += 1
             now = time.perf_counter()
             bar.update(t, step, step / max(now - t_start, 1e-9), limit)
-            if checkpoint_every is not None and now - last_ckpt >= checkpoint_every:
+            # only where the next PPE solve rebuilds its AMG hierarchy anyway, so a resumed
+            # run repeats the uninterrupted one bitwise
+            if (checkpoint_every is not None and now - last_ckpt >= checkpoint_every
+                    and model.solver.rebuild_due(step)):
                 tc = time.perf_counter()
                 _save_checkpoint(ckpt_file, model, t, step, writer.frame, k_out, fp,
                                  wall_before + now - t_start)
@@ -258,6 +267,7 @@ def run(scene, out, *, progress=None, checkpoint_every=5.0, resume=True,
     writer.finish(n_steps=step, wall_time_s=round(wall, 3), n_particles=ps.n,
                   peak_memory_mb=round(peak_mb, 1),
                   ppe_iterations_total=model.solver.total_iterations,
+                  ppe_rebuilds=model.solver.rebuilds,
                   n_wall_corrections=model.wall_corrections,
                   particle_steps_per_s=round(ps.nfluid * step / max(wall, 1e-9), 1),
                   phase_times_s=json.dumps(timers))

@@ -34,3 +34,17 @@ def test_order_is_deterministic():
     a = find_neighbours(x, y, 0.05)
     b = find_neighbours(x, y, 0.05)
     assert np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1])
+
+
+def test_single_pass_and_overflow_routes_agree():
+    """A cloud dense enough that some particles overflow the single-pass buffer takes the
+    two-pass route; both give the brute-force lists in the same order."""
+    from mfisph import neighbours
+
+    rng = np.random.default_rng(7)
+    x, y = rng.uniform(0, 1, 400), rng.uniform(0, 1, 400)
+    for radius in (0.08, 0.3):  # ~8 and ~110 neighbours per particle
+        off, nbr = find_neighbours(x, y, radius)
+        ref = brute(x, y, radius)
+        assert all(set(nbr[off[i]:off[i + 1]]) == ref[i] for i in range(400))
+        assert (np.diff(off).max() > neighbours._WIDTH) == (radius == 0.3)

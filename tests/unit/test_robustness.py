@@ -49,16 +49,14 @@ def test_resume_after_sigkill_is_bitwise_identical(reference, tmp_path):
                             stderr=subprocess.DEVNULL)
     ckpt = tmp_path / "killed.nc.checkpoint.npz"
     deadline = time.time() + 300
-    # let it write checkpoints and frames for a while, then kill it hard
+    # kill it hard as soon as it has written a checkpoint (mid-run, frames on disk)
     while time.time() < deadline and proc.poll() is None:
         if ckpt.exists() and ckpt.stat().st_size > 0:
-            time.sleep(0.5)
             break
-        time.sleep(0.05)
-    if proc.poll() is not None:
-        pytest.skip("the run finished before it could be killed")
+        time.sleep(0.02)
     os.kill(proc.pid, signal.SIGKILL)
-    proc.wait()
+    if proc.wait() != -signal.SIGKILL:
+        pytest.skip("the run finished before it could be killed")
     assert not out.exists(), "a killed run must not leave a final file"
     assert (tmp_path / "killed.nc.partial").exists()
     res = _run(out)
