@@ -124,18 +124,30 @@ def _vcycle(a_ptr, a_idx, a_dat, a_po, a_io, diag,
         out[i] = xs[i]
 
 
+@njit(cache=True)
+def _partial_dot(a, b, lo, hi):
+    s = 0.0
+    for i in range(lo, hi):
+        s += a[i] * b[i]
+    return s
+
+
 @njit(cache=True, parallel=True)
 def _dot(a, b):
-    """Dot product summed in ``_BLOCKS`` fixed partial sums (deterministic, parallel)."""
+    """Dot product summed in ``_BLOCKS`` fixed partial sums (deterministic, parallel).
+
+    The partial sum is a separate function on purpose: written inline in the ``prange``
+    body, Numba treated the accumulator as a loop reduction and the result changed with the
+    thread count in the last bits."""
     n = a.shape[0]
     size = (n + _BLOCKS - 1) // _BLOCKS
     part = np.zeros(_BLOCKS)
     for blk in prange(_BLOCKS):
-        s = 0.0
-        for i in range(blk * size, min(n, (blk + 1) * size)):
-            s += a[i] * b[i]
-        part[blk] = s
-    return part.sum()
+        part[blk] = _partial_dot(a, b, blk * size, min(n, (blk + 1) * size))
+    total = 0.0
+    for blk in range(_BLOCKS):
+        total += part[blk]
+    return total
 
 
 @njit(cache=True, parallel=True)
@@ -144,7 +156,9 @@ def _bicgstab(ip, ix, dat, b, x, rtol, maxiter,
               r_ptr, r_idx, r_dat, r_po, r_io, vo, cinv):
     """Right-preconditioned BiCGSTAB; x is the initial guess and is overwritten.
 
-    Returns (iterations, relative residual ||b - A x|| / ||b||); iterations = -1 when
+    Convergence is declared on the true residual ||b - A x|| / ||b|| <= rtol, never on the
+    recurrence alone (which drifts); a breakdown or a false convergence restarts from the
+    true residual. Returns (iterations, true relative residual); iterations = -1 when
     ``maxiter`` was reached without meeting ``rtol``.
     """
     n = b.shape[0]
@@ -154,31 +168,40 @@ def _bicgstab(ip, ix, dat, b, x, rtol, maxiter,
     rs = np.zeros(tot)
     xold = np.zeros(tot)
     r = np.empty(n)
-    _spmv(ip, ix, dat, x, r, 0, 0, n)
-    for i in range(n):
-        r[i] = b[i] - r[i]
     bnorm = np.sqrt(_dot(b, b))
     if bnorm == 0.0:
         for i in range(n):
             x[i] = 0.0
         return 0, 0.0
-    rnorm = np.sqrt(_dot(r, r))
-    if rnorm <= rtol * bnorm:
-        return 0, rnorm / bnorm
-    r0 = r.copy()
+    r0 = np.empty(n)
     p = np.zeros(n)
     v = np.zeros(n)
     ph = np.empty(n)
     sh = np.empty(n)
     s = np.empty(n)
     t = np.empty(n)
-    rho = 1.0
-    alpha = 1.0
-    omega = 1.0
-    for it in range(1, maxiter + 1):
+    rho = alpha = omega = 1.0
+    restart = True
+    it = 0
+    while it < maxiter:
+        if restart:
+            # (re)start from the true residual: the recurrence for r drifts from b - A x
+            _spmv(ip, ix, dat, x, r, 0, 0, n)
+            for i in prange(n):
+                r[i] = b[i] - r[i]
+                r0[i] = r[i]
+                p[i] = 0.0
+                v[i] = 0.0
+            rnorm = np.sqrt(_dot(r, r))
+            if rnorm <= rtol * bnorm:
+                return it, rnorm / bnorm
+            rho = alpha = omega = 1.0
+            restart = False
+        it += 1
         rho1 = _dot(r0, r)
         if rho1 == 0.0:
-            return -1, rnorm / bnorm
+            restart = True
+            continue
         beta = (rho1 / rho) * (alpha / omega)
         rho = rho1
         for i in prange(n):
@@ -186,14 +209,18 @@ def _bicgstab(ip, ix, dat, b, x, rtol, maxiter,
         _vcycle(a_ptr, a_idx, a_dat, a_po, a_io, diag, p_ptr, p_idx, p_dat, p_po, p_io,
                 r_ptr, r_idx, r_dat, r_po, r_io, vo, cinv, p, ph, xs, bs, rs, xold)
         _spmv(ip, ix, dat, ph, v, 0, 0, n)
-        alpha = rho / _dot(r0, v)
+        r0v = _dot(r0, v)
+        if r0v == 0.0:
+            restart = True
+            continue
+        alpha = rho / r0v
         for i in prange(n):
             s[i] = r[i] - alpha * v[i]
-        snorm = np.sqrt(_dot(s, s))
-        if snorm <= rtol * bnorm:
-            for i in range(n):
+        if np.sqrt(_dot(s, s)) <= rtol * bnorm:
+            for i in prange(n):
                 x[i] += alpha * ph[i]
-            return it, snorm / bnorm
+            restart = True  # confirm with the true residual
+            continue
         _vcycle(a_ptr, a_idx, a_dat, a_po, a_io, diag, p_ptr, p_idx, p_dat, p_po, p_io,
                 r_ptr, r_idx, r_dat, r_po, r_io, vo, cinv, s, sh, xs, bs, rs, xold)
         _spmv(ip, ix, dat, sh, t, 0, 0, n)
@@ -202,12 +229,13 @@ def _bicgstab(ip, ix, dat, b, x, rtol, maxiter,
         for i in prange(n):
             x[i] += alpha * ph[i] + omega * sh[i]
             r[i] = s[i] - omega * t[i]
-        rnorm = np.sqrt(_dot(r, r))
-        if rnorm <= rtol * bnorm:
-            return it, rnorm / bnorm
-        if omega == 0.0:
-            return -1, rnorm / bnorm
-    return -1, rnorm / bnorm
+        if np.sqrt(_dot(r, r)) <= rtol * bnorm or omega == 0.0:
+            restart = True
+    _spmv(ip, ix, dat, x, r, 0, 0, n)
+    for i in prange(n):
+        r[i] = b[i] - r[i]
+    rnorm = np.sqrt(_dot(r, r))
+    return (it if rnorm <= rtol * bnorm else -1), rnorm / bnorm
 
 
 def _flatten(mats):
@@ -225,19 +253,17 @@ def _flatten(mats):
 class Hierarchy:
     """A smoothed-aggregation hierarchy in flat arrays, ready for the compiled solve.
 
-    ``max_coarse`` unknowns or fewer on the coarsest level, solved by a dense inverse.
-    pyamg estimates spectral radii from random vectors drawn from NumPy's global generator:
-    the set-up seeds it (and restores it), so the same matrix gives the same hierarchy.
+    ``max_coarse`` unknowns or fewer on the coarsest level, solved by a dense inverse. The
+    set-up is deterministic: the same matrix gives the same hierarchy.
     """
 
     def __init__(self, A, max_coarse: int = 50):
-        state = np.random.get_state()
-        np.random.seed(20161)
-        try:
-            ml = pyamg.smoothed_aggregation_solver(A, symmetry="nonsymmetric",
-                                                   max_coarse=max_coarse)
-        finally:
-            np.random.set_state(state)
+        # 'local' weighting bounds the Jacobi prolongation smoother row by row instead of
+        # estimating a spectral radius from random vectors: 28 instead of 50 ms per set-up at
+        # 10^4 unknowns, +0.8 iterations per solve, and no random numbers at all
+        ml = pyamg.smoothed_aggregation_solver(
+            A, symmetry="nonsymmetric", max_coarse=max_coarse,
+            smooth=("jacobi", {"omega": 4.0 / 3.0, "weighting": "local"}))
         levels = ml.levels
         self._coarse = [lv.A.tocsr() for lv in levels]
         self._P = [lv.P.tocsr() for lv in levels[:-1]]

@@ -77,7 +77,29 @@ def _skip(args):
     return 0
 
 
+def _scaling(args):
+    from . import bench
+
+    rows, expo = bench.scaling(args.scene, args.out, args.plot, tuple(args.dx),
+                               warmup=args.warmup, steps=args.steps, repeats=args.repeats)
+    for r in rows:
+        print(f"dx {r['dx']:g}: N = {r['n_fluid']}, {r['ms_per_step_median']:.1f} ms/step, "
+              f"{r['particle_steps_per_s']:.3g} particle-steps/s")
+    print(f"per-step cost ~ N^{expo:.2f}")
+    return 0
+
+
 def add_commands(sub):
+    pc = sub.add_parser("scaling", help="per-step cost against particle count")
+    pc.add_argument("scene")
+    pc.add_argument("--out", required=True)
+    pc.add_argument("--plot", required=True)
+    pc.add_argument("--dx", type=float, nargs="+", default=[0.01, 0.0071, 0.005, 0.0035,
+                                                            0.0025])
+    pc.add_argument("--warmup", type=int, default=30)
+    pc.add_argument("--steps", type=int, default=40)
+    pc.add_argument("--repeats", type=int, default=3)
+    pc.set_defaults(handler=_scaling)
     pk = sub.add_parser("skip-bench", help="what skipping unneeded terms saves, per step")
     pk.add_argument("--scenes", default="config/scenes")
     pk.add_argument("--out", required=True)

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from .analysis import front_series, heavy_thickness
+from .defaults import Numerics
 from .output import open_trajectory, partial_path
 
 THEORY = (0.376, 0.446)
@@ -101,17 +102,21 @@ def write_rows(rows, out_csv, first=None):
         w.writerows(rows)
 
 
+_DEFAULT = Numerics()
+
+
 def observed_order(rows):
     """Order of convergence of the front error against the finest run, from a log fit."""
     pts = [(r["dx"], r["front_err_vs_finest_m"]) for r in rows
-           if r["front_err_vs_finest_m"] > 0 and r["cfl"] == 0.1 and r["ppe_rtol"] == 1e-8]
+           if r["front_err_vs_finest_m"] > 0 and r["cfl"] == _DEFAULT.cfl
+           and r["ppe_rtol"] == _DEFAULT.ppe_rtol]
     if len(pts) < 2:
         return np.nan
     dx, e = np.log(np.array(pts)).T
     return float(np.polyfit(dx, e, 1)[0])
 
 
-def pareto_plot(rows, out, default_cfl=0.1, default_rtol=1e-8):
+def pareto_plot(rows, out, default_cfl=_DEFAULT.cfl, default_rtol=_DEFAULT.ppe_rtol):
     import matplotlib
 
     matplotlib.use("Agg")
@@ -194,3 +199,74 @@ def skip_savings(scene_dir, out_csv, dx=0.02, t_end=0.5, repeats=3):
         rows.append(row)
     write_rows(rows, out_csv, first="case")
     return rows
+
+
+def scaling(scene_path, out_csv, out_png, dxs=(0.01, 0.0071, 0.005, 0.0035, 0.0025),
+            warmup=30, steps=40, repeats=3):
+    """Per-step cost against particle count: the lock exchange advanced ``warmup`` steps from
+    rest, then ``repeats`` blocks of ``steps`` steps timed; medians to a CSV, a log-log plot
+    with the fitted exponent, and the exponent returned. Threads: whatever Numba is given."""
+    import time
+
+    import numba
+    from threadpoolctl import threadpool_limits
+
+    from .integrator import Model
+    from .scene import load_scene
+
+    rows = []
+    blas = threadpool_limits(limits=1, user_api="blas")  # as simulation.run does
+    for dx in dxs:
+        scene = load_scene(scene_path).with_run_options(dx=dx)
+        model = Model.from_scene(scene)
+        for _ in range(warmup):
+            model.step(model.time_step(1.0)[0])
+        blocks, phases, its = [], [], []
+        for _ in range(repeats):
+            before = dict(model.timers)
+            it0 = model.solver.total_iterations
+            t0 = time.perf_counter()
+            for _ in range(steps):
+                model.step(model.time_step(1.0)[0])
+            blocks.append((time.perf_counter() - t0) / steps)
+            phases.append({k: (v - before.get(k, 0.0)) / steps for k, v in model.timers.items()})
+            its.append((model.solver.total_iterations - it0) / steps)
+        nf = model.particles.nfluid
+        med = float(np.median(blocks))
+        row = {"dx": dx, "n_fluid": nf, "n_particles": model.particles.n,
+               "threads": numba.get_num_threads(), "ms_per_step_median": 1e3 * med,
+               "ms_per_step_min": 1e3 * min(blocks), "ms_per_step_max": 1e3 * max(blocks),
+               "particle_steps_per_s": nf / med,
+               "ppe_iterations_per_step": float(np.median(its))}
+        for k in phases[0]:
+            row[f"ms_{k}"] = 1e3 * float(np.median([p[k] for p in phases]))
+        rows.append(row)
+    blas.restore_original_limits()
+    n = np.array([r["n_fluid"] for r in rows], float)
+    t = np.array([r["ms_per_step_median"] for r in rows])
+    expo = float(np.polyfit(np.log(n), np.log(t), 1)[0]) if len(rows) > 1 else np.nan
+    for r in rows:
+        r["fitted_exponent"] = expo
+    write_rows(rows, out_csv, first="dx")
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    ax.loglog(n, t, "o-", label=f"mfisph, {rows[0]['threads']} thread(s): "
+                                f"N^{expo:.2f}")
+    for key, lab in (("ms_ppe_solve", "PPE solve"), ("ms_neighbours", "neighbours")):
+        ax.loglog(n, [r[key] for r in rows], ".--", label=lab)
+    ax.loglog(n, t[0] * (n / n[0]) ** 1.15, "k:", label="N^1.15 (target bound)")
+    ax.loglog(n, n / 5e5 * 1e3, "r:", label="5e5 particle-steps/s (target)")
+    ax.set_xlabel("fluid particles N")
+    ax.set_ylabel("wall time per step (ms)")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    Path(out_png).parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out_png, dpi=150)
+    plt.close(fig)
+    return rows, expo

@@ -50,9 +50,11 @@ class Numerics:
         ``"amg"`` (smoothed-aggregation AMG preconditioning BiCGSTAB, :mod:`mfisph.amg`) or
         ``"direct"`` (SuperLU, for reference). Default ``"amg"``.
     ppe_rtol : float
-        Relative residual ||b - A p|| / ||b|| the iterative PPE solve must reach. Default 1e-6:
-        the lock-exchange front moved < 1 mm between 1e-4 and 1e-8 (``snakemake benchmark``),
-        and 1e-6 still puts the hydrostatic pressure error far below the discretisation's.
+        Relative residual ||b - A p|| / ||b|| (the true residual, not BiCGSTAB's recurrence)
+        the iterative PPE solve must reach. Default 1e-8: the lock-exchange front moved < 1 mm
+        between 1e-4 and 1e-8 at dx = 0.02 and 0.01 (``snakemake benchmark``), but at
+        dx = 0.005 a run with 1e-6 and a recurrence-only convergence test diverged at
+        t = 1.45 s, where 1e-8 ran through; 1e-8 costs ~1.4x the iterations of 1e-6.
     ppe_rebuild_every : int
         Rebuild the AMG hierarchy every this many steps (and whenever a solve needs over
         twice the iterations of the first one after a rebuild); in between only the
@@ -125,7 +127,7 @@ class Numerics:
     free_surface_threshold: float = 0.9
     interface_tolerance: float = 0.1
     ppe_solver: str = "amg"
-    ppe_rtol: float = 1e-6
+    ppe_rtol: float = 1e-8
     ppe_maxiter: int = 200
     ppe_rebuild_every: int = 20
     wall_layers: int = 0

@@ -299,6 +299,11 @@ def load_scene(path) -> Scene:
     return scene_from_dict(data, str(p))
 
 
+MAX_LATTICE_NODES = 2.0e7
+"""Largest tank lattice (solid + fluid nodes) accepted: ~10 GB of particle arrays and
+neighbour lists, about what this 24 GB machine can run."""
+
+
 def check_geometry(scene: Scene) -> None:
     """Geometric rules the schema cannot express, at the scene's dx.
 
@@ -310,6 +315,10 @@ def check_geometry(scene: Scene) -> None:
     dx = scene.dx
     xs = [b for s in scene.walls for b in s.bounds()]
     xmin, ymin, xmax, ymax = (min(xs[0::4]), min(xs[1::4]), max(xs[2::4]), max(xs[3::4]))
+    nodes = (xmax - xmin) * (ymax - ymin) / (dx * dx)
+    if nodes > MAX_LATTICE_NODES:
+        raise SceneError(f"dx = {dx:g} m puts ~{nodes:.3g} lattice nodes in the tank, more "
+                         f"than the {MAX_LATTICE_NODES:.0e} one run can hold; use a larger dx")
     for i, b in enumerate(scene.blocks):
         bx0, by0, bx1, by1 = b.shape.bounds()
         if bx0 < xmin or bx1 > xmax or by0 < ymin or by1 > ymax:

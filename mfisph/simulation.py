@@ -18,6 +18,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from . import __version__
 from .integrator import PHASES, Diagnostics, Divergence, Model
@@ -213,6 +214,10 @@ def run(scene, out, *, progress=None, checkpoint_every=5.0, resume=True,
         writer.write(0.0, ps, None)
         k_out = 1
         resumed = 0
+    # BLAS threads spin while they wait: two runs side by side (snakemake -j2) with OpenBLAS
+    # free to use both cores made each AMG set-up 4-7 times slower (measured); the dense
+    # algebra here is tiny, so one BLAS thread per run, and Numba's threads do the work
+    blas_limit = threadpool_limits(limits=1, user_api="blas")
     show = progress if progress is not None else sys.stderr.isatty()
     bar = _Progress(scene.t_end, show)
     t_start = time.perf_counter()
@@ -258,6 +263,8 @@ def run(scene, out, *, progress=None, checkpoint_every=5.0, resume=True,
             raise
         raise RunFailed(f"run diverged: {exc}; the {writer.frame} frame(s) written so far "
                         f"are in {partial_path(out)}", partial_path(out)) from None
+    finally:
+        blas_limit.restore_original_limits()
     bar.close()
     wall = wall_before + time.perf_counter() - t_start
     timers = {k: round(v, 4) for k, v in model.timers.items()}

@@ -1,6 +1,8 @@
 # Run time against error (issue 4): `snakemake -j2 benchmark`.
 BENCH = config.get("benchmark", {})
-DEFAULT_CFL, DEFAULT_TOL = 0.1, 1e-8
+from mfisph.defaults import Numerics
+
+DEFAULT_CFL, DEFAULT_TOL = Numerics().cfl, Numerics().ppe_rtol
 MAIN_LE = {RUNS[r]["dx"]: r for r in RUNS
            if RUNS[r]["scene"] == "lock_exchange" and RUNS[r]["turbulence"] == "on"}
 
