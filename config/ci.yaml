@@ -19,6 +19,8 @@ benchmark:
   knob_dx: [0.04]
   cfl: [0.2]
   ppe_rtol: [1.0e-4]
+  scaling_dx: [0.05, 0.04]
+  scaling_steps: 5
 stress:
   dx: 0.04
   t_end: 0.3

@@ -25,6 +25,9 @@ benchmark:
   knob_dx: [0.02, 0.01]
   cfl: [0.05, 0.2]
   ppe_rtol: [1.0e-4, 1.0e-6]
+  # per-step cost against particle count (2.5e3 to 4e4 fluid particles), both thread counts
+  scaling_dx: [0.01, 0.0071, 0.005, 0.0035, 0.0025]
+  scaling_steps: 40
 # `snakemake -j2 stress`: the stability envelope (issue 4)
 stress:
   dx: 0.02

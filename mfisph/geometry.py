@@ -160,3 +160,41 @@ def solid_layers(numerics, dx) -> int:
     if numerics.wall_layers > 0:
         return int(numerics.wall_layers)
     return int(math.ceil(2.0 * numerics.h_over_dx - 1e-9))
+
+
+@dataclass
+class SolidCells:
+    """Which dx x dx lattice cells are solid: cell (i, j) spans [x0 + i dx, x0 + (i+1) dx) x
+    [y0 + j dx, ...) around lattice node ((i + 1/2) dx, (j + 1/2) dx), solid when that node
+    lies strictly inside a wall. The union of solid cells is the wall as the particles see
+    it: flat walls exactly, a slope as its lattice staircase, with every face dx/2 from the
+    nearest fluid and wall rows."""
+
+    x0: float
+    y0: float
+    dx: float
+    solid: np.ndarray  # (nx, ny) bool
+
+    def contains(self, x, y):
+        i = np.floor((x - self.x0) / self.dx).astype(np.int64)
+        j = np.floor((y - self.y0) / self.dx).astype(np.int64)
+        nx, ny = self.solid.shape
+        inside = (i >= 0) & (i < nx) & (j >= 0) & (j < ny)
+        out = np.zeros(x.shape, dtype=bool)
+        out[inside] = self.solid[i[inside], j[inside]]
+        return out
+
+
+def solid_cells(scene, dx: float) -> SolidCells:
+    xs = [b for s in scene.walls for b in s.bounds()]
+    box = (min(xs[0::4]), min(xs[1::4]), max(xs[2::4]), max(xs[3::4]))
+    nodes = lattice(*box, dx)
+    i = np.rint(nodes[:, 0] / dx - 0.5).astype(np.int64)
+    j = np.rint(nodes[:, 1] / dx - 0.5).astype(np.int64)
+    i0, j0 = int(i.min()), int(j.min())
+    grid = np.zeros((int(i.max()) - i0 + 1, int(j.max()) - j0 + 1), dtype=bool)
+    solid = np.zeros(len(nodes), dtype=bool)
+    for w in scene.walls:
+        solid |= points_in_shape(nodes, w, strict=True)
+    grid[i[solid] - i0, j[solid] - j0] = True
+    return SolidCells(x0=i0 * dx, y0=j0 * dx, dx=dx, solid=grid)

@@ -34,7 +34,7 @@ from .operators import (
     viscous_acceleration,
 )
 from .pressure import KIND_DUMMY, KIND_FLUID, PressureSolver, assemble
-from .surfaces import interface_flags
+from .surfaces import interface_flags, near_surface
 from .turbulence import make_closure
 
 PHASES = ("neighbours", "prediction", "ppe_assembly", "ppe_solve", "correction")
@@ -223,8 +223,11 @@ class Model:
         ps.p[:] = 0.0
         ps.p[self.row_particle] = sol.p
         ps.p[surface] = 0.0
-        if num.clamp_negative_pressure:
+        if num.pressure_floor == "everywhere":
             np.maximum(ps.p, 0.0, out=ps.p)
+        elif num.pressure_floor == "near_surface":
+            near = near_surface(*nb, surface)
+            ps.p[near & (ps.p < 0.0)] = 0.0
         _dummy_pressure(ps.p, ps.kind, ps.parent)
         t5 = time.perf_counter()
         tm["ppe_solve"] += t5 - t4
@@ -280,26 +283,24 @@ class Model:
     wall_corrections = 0
 
     def guard_walls(self, x0, y0):
-        """Put back any fluid particle whose step ended beyond a wall face.
+        """Put back any fluid particle whose step ended inside a wall.
 
         A safety net, not part of the paper's scheme: the wall pressure should keep fluid
-        out, and does almost always; when a particle does cross a face, it returns to its
+        out, and does almost always; when a particle does enter a solid lattice cell
+        (:class:`~mfisph.geometry.SolidCells`: the wall as its particles make it, so a
+        slope is its staircase, whose faces lie dx/2 from the fluid rows), it returns to its
         start-of-step position with zero velocity (an inelastic collision, as MPS codes do)
-        and the event is counted in the output attribute ``n_wall_corrections``.
+        and the event is counted in the output attribute ``n_wall_corrections``. (Guarding
+        the exact polygon instead fired from the first step on the ramp, where the 45 degree
+        face runs through the first fluid row.)
         """
-        from .geometry import points_in_shape
-
         ps = self.particles
         nf = ps.nfluid
-        pts = np.column_stack([ps.x[:nf], ps.y[:nf]])
-        inside = np.zeros(nf, dtype=bool)
-        for w in self.scene.walls:
-            x_0, y_0, x_1, y_1 = w.bounds()
-            cand = ((pts[:, 0] > x_0) & (pts[:, 0] < x_1) & (pts[:, 1] > y_0)
-                    & (pts[:, 1] < y_1))
-            if cand.any():
-                idx = np.flatnonzero(cand)
-                inside[idx[points_in_shape(pts[idx], w, strict=True)]] = True
+        if self._solid is None:
+            from .geometry import solid_cells
+
+            self._solid = solid_cells(self.scene, self.dx)
+        inside = self._solid.contains(ps.x[:nf], ps.y[:nf])
         if inside.any():
             ps.x[:nf][inside] = x0[inside]
             ps.y[:nf][inside] = y0[inside]
@@ -310,6 +311,8 @@ class Model:
                 # next solve pushes it back with a pressure spike
                 self._n_int[:nf][inside] = self.n0
             self.wall_corrections += int(inside.sum())
+
+    _solid = None
 
     def shift(self, nb, geom, surface, dt):
         """Particle shifting (off in the paper; ``numerics.shifting`` = A > 0 switches it on).

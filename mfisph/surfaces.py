@@ -3,6 +3,22 @@
 from __future__ import annotations
 
 import numpy as np
+from numba import njit, prange
+
+
+@njit(cache=True, parallel=True)
+def near_surface(offsets, nbr, surface):
+    """Particles on the free surface or with a free-surface particle within the support."""
+    n = offsets.shape[0] - 1
+    out = np.empty(n, dtype=np.bool_)
+    for a in prange(n):
+        hit = surface[a]
+        k = offsets[a]
+        while not hit and k < offsets[a + 1]:
+            hit = surface[nbr[k]]
+            k += 1
+        out[a] = hit
+    return out
 
 
 def interface_flags(mixed_density, rho0, densities, tolerance):

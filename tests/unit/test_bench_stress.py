@@ -52,3 +52,18 @@ def test_stress_classification(tiny, tmp_path):
     row = stress.classify(tmp_path / "bad.nc")
     assert row["outcome"] == "diverged" and "max_speed" in row["failure"]
     assert row["t_reached"] < 0.3
+
+
+def test_scaling_table_and_exponent(tmp_path):
+    """Per-step cost grows with the particle count: the fitted exponent is positive and
+    finite, and each row carries the phase split that sums to about the step time."""
+    rows, expo = bench.scaling(SCENES / "lock_exchange.yaml", tmp_path / "s.csv",
+                               tmp_path / "s.png", dxs=(0.05, 0.025), warmup=3, steps=4,
+                               repeats=2)
+    assert rows[1]["n_fluid"] > 3 * rows[0]["n_fluid"]
+    assert 0.0 < expo < 3.0
+    for r in rows:
+        phases = sum(r[k] for k in r if k.startswith("ms_") and k != "ms_per_step_median"
+                     and not k.startswith("ms_per_step"))
+        assert 0.5 * r["ms_per_step_median"] < phases <= 1.05 * r["ms_per_step_max"]
+    assert (tmp_path / "s.png").stat().st_size > 5000

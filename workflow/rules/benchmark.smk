@@ -51,6 +51,7 @@ rule benchmark:
     input:
         runs=bench_files(),
         skip=f"{RES}/benchmark/skip_savings.csv",
+        scaling=expand(f"{RES}/benchmark/scaling_{{t}}thread.csv", t=[1, 2]),
     output:
         table=f"{RES}/benchmark/runtime_vs_error.csv",
         plot=report(f"{RES}/benchmark/pareto.png", caption="../report/pareto.rst",
@@ -78,3 +79,24 @@ rule skip_savings:
     threads: 2
     shell:
         "mfisph skip-bench --out {output} 2> {log}"
+
+
+rule scaling:
+    """Per-step cost against particle count (medians of 3 blocks of steps), per thread count."""
+    input:
+        scene="config/scenes/lock_exchange.yaml",
+    output:
+        table=f"{RES}/benchmark/scaling_{{nthreads}}thread.csv",
+        plot=report(f"{RES}/benchmark/scaling_{{nthreads}}thread.png",
+                    caption="../report/scaling.rst", category="Fast and accurate"),
+    log:
+        f"{RES}/logs/scaling_{{nthreads}}thread.log",
+    params:
+        dx=" ".join(map(str, BENCH.get("scaling_dx", [0.01, 0.005]))),
+        steps=BENCH.get("scaling_steps", 40),
+    threads: lambda w: int(w.nthreads)
+    resources:
+        mem_mb=6000,
+    shell:
+        "NUMBA_NUM_THREADS={threads} mfisph scaling {input.scene} --dx {params.dx} "
+        "--steps {params.steps} --out {output.table} --plot {output.plot} > {log} 2>&1"

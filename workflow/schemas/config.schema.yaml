@@ -28,6 +28,8 @@ properties:
       knob_dx: {type: array, items: {type: number, exclusiveMinimum: 0}}
       cfl: {type: array, items: {type: number, exclusiveMinimum: 0}}
       ppe_rtol: {type: array, items: {type: number, exclusiveMinimum: 0}}
+      scaling_dx: {type: array, minItems: 2, items: {type: number, exclusiveMinimum: 0}}
+      scaling_steps: {type: integer, minimum: 1}
   stress:
     type: object
     additionalProperties: false
