@@ -9,15 +9,13 @@ runs:
   - {name: le_dx0.01_on,  scene: lock_exchange,    dx: 0.01,  turbulence: "on"}
   - {name: le_dx0.005_on, scene: lock_exchange,    dx: 0.005, turbulence: "on"}
   - {name: le_dx0.01_off, scene: lock_exchange,    dx: 0.01,  turbulence: "off"}
-  # the paper ran the ramp at dx = 0.01; mfisph's dx = 0.01 ramp diverges at t = 1.54 s
-  # (a spike in the staircase ramp's foot), so the pipeline runs it at 0.02 until that is fixed
-  - {name: ramp_dx0.02_on, scene: ramp_three_fluid, dx: 0.02, turbulence: "on"}
+  - {name: ramp_dx0.01_on, scene: ramp_three_fluid, dx: 0.01, turbulence: "on"}
 # which runs feed which figure
 figures:
   resolutions: [le_dx0.02_on, le_dx0.01_on, le_dx0.005_on]   # Figs 1, 2
   reference: le_dx0.01_on                                    # Figs 3, 4, 5 (overlay), GIF
   no_turbulence: le_dx0.01_off                               # Fig 5
-  ramp: ramp_dx0.02_on                                       # Figs 6-8
+  ramp: ramp_dx0.01_on                                       # Figs 6-8
 # `snakemake -j2 benchmark`: run time against error (issue 4). The resolution sweep reuses the
 # main lock-exchange runs above and adds these spacings; the knobs are swept at knob_dx.
 benchmark:

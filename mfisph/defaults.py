@@ -98,12 +98,12 @@ class Numerics:
         next to the free surface, where a truncated support (n = 0.995 n0 on the second row)
         would otherwise demand a suction that no displacement can satisfy. Default True.
     pressure_floor : str
-        Where a negative solved (gauge) pressure is set to 0: ``"near_surface"`` (on the free
-        surface and within one support of it), ``"everywhere"``, or ``"none"``. Tension next
-        to the free surface seeds pairing noise (IISPH-type solvers clamp it), but deep in
-        the fluid the ambient pressure can carry a negative gauge pressure, and clamping
-        there makes a P = 0 hole that draws its neighbours in: at the foot of the ramp that
-        jet made the dx = 0.01 run diverge at 1.33 s. Default ``"near_surface"``.
+        Where a negative solved (gauge) pressure is set to 0: ``"everywhere"`` (no tension,
+        as IISPH-type solvers do: a negative pressure pulls particles together and seeds
+        pairing noise), ``"near_surface"`` (on the free surface and within one support of
+        it; deeper, the ambient pressure could carry a negative gauge pressure) or
+        ``"none"``. Default ``"everywhere"``: the two clamps gave the same dx = 0.01 ramp
+        (head at 3.4 s 1.427 / 1.426 m) with 102 / 200 wall corrections.
     wall_guard : bool
         Return a fluid particle that ended a step beyond a wall face to where it started
         the step, with zero velocity, and count it (``n_wall_corrections`` in the output).
@@ -141,7 +141,7 @@ class Numerics:
     ppe_source: str = "continuity"
     density_relaxation: float = 1.0
     compression_only: bool = True
-    pressure_floor: str = "near_surface"
+    pressure_floor: str = "everywhere"
     wall_guard: bool = True
     shifting: float = 0.0
     c_i: float = 0.0066
@@ -163,7 +163,7 @@ CHOICES = {
     "ppe_source": ("continuity", "density"),
     "position_update": ("central", "projected"),
     "pressure_gradient": ("local_symmetric", "volume_symmetric", "difference"),
-    "pressure_floor": ("near_surface", "everywhere", "none"),
+    "pressure_floor": ("everywhere", "near_surface", "none"),
 }
 
 NU_WATER = 1.0e-6

@@ -14,10 +14,11 @@ def run_threads(run):
 
 
 def run_minutes(run):
-    """Honest runtime estimate from the measured ~3e4 particle-steps/s at dx = 0.01."""
+    """Runtime bound, minutes: ~5e4 particle-steps/s on one thread (measured at dx = 0.01
+    and 0.005 with the other core busy), x3 margin; steps ~ 1/dx, particles ~ 1/dx^2."""
     r = RUNS[run]
     scale = (0.01 / r["dx"]) ** 3
-    return max(2, int(math.ceil(6 * scale * (r.get("t_end", 2.5) / 2.155))))
+    return max(2, int(math.ceil(3 * scale * (r.get("t_end", 3.4) / 2.155))))
 
 
 def figures_all():
