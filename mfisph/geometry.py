@@ -115,15 +115,7 @@ def build_particles(scene, dx: float, layers: int) -> Particles:
     fpts = np.vstack(fluid_pts) if fluid_pts else np.zeros((0, 2))
     fid = np.concatenate(fluid_id)
 
-    xs = [b for s in scene.walls for b in s.bounds()]
-    box = (min(xs[0::4]), min(xs[1::4]), max(xs[2::4]), max(xs[3::4]))
-    nodes = lattice(*box, dx)
-    inbox = ((nodes[:, 0] > box[0]) & (nodes[:, 0] < box[2])
-             & (nodes[:, 1] > box[1]) & (nodes[:, 1] < box[3]))
-    nodes = nodes[inbox]
-    solid = np.zeros(len(nodes), dtype=bool)
-    for w in scene.walls:
-        solid |= points_in_shape(nodes, w, strict=True)
+    nodes, solid = _tank_nodes(scene, dx)
     open_nodes = nodes[~solid]
     snodes = nodes[solid]
     if len(open_nodes) == 0:
@@ -185,16 +177,25 @@ class SolidCells:
         return out
 
 
-def solid_cells(scene, dx: float) -> SolidCells:
+def _tank_nodes(scene, dx: float):
+    """Lattice nodes strictly inside the walls' bounding box, and which lie in a wall."""
     xs = [b for s in scene.walls for b in s.bounds()]
     box = (min(xs[0::4]), min(xs[1::4]), max(xs[2::4]), max(xs[3::4]))
     nodes = lattice(*box, dx)
+    inbox = ((nodes[:, 0] > box[0]) & (nodes[:, 0] < box[2])
+             & (nodes[:, 1] > box[1]) & (nodes[:, 1] < box[3]))
+    nodes = nodes[inbox]
+    solid = np.zeros(len(nodes), dtype=bool)
+    for w in scene.walls:
+        solid |= points_in_shape(nodes, w, strict=True)
+    return nodes, solid
+
+
+def solid_cells(scene, dx: float) -> SolidCells:
+    nodes, solid = _tank_nodes(scene, dx)
     i = np.rint(nodes[:, 0] / dx - 0.5).astype(np.int64)
     j = np.rint(nodes[:, 1] / dx - 0.5).astype(np.int64)
     i0, j0 = int(i.min()), int(j.min())
     grid = np.zeros((int(i.max()) - i0 + 1, int(j.max()) - j0 + 1), dtype=bool)
-    solid = np.zeros(len(nodes), dtype=bool)
-    for w in scene.walls:
-        solid |= points_in_shape(nodes, w, strict=True)
     grid[i[solid] - i0, j[solid] - j0] = True
     return SolidCells(x0=i0 * dx, y0=j0 * dx, dx=dx, solid=grid)

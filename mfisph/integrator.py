@@ -257,11 +257,7 @@ class Model:
                 # pull the integrated density towards the summed one where the support is
                 # full (no free-surface particle among the neighbours), so that integration
                 # errors cannot build up a spurious pressure over a long run
-                off, nbr = nb
-                owners = np.repeat(np.arange(ps.n), np.diff(off))
-                near = surface.copy()
-                near[owners[surface[nbr]]] = True
-                full = ~near
+                full = ~near_surface(*nb, surface)
                 n_new[full] += beta * (n_star[full] - n_new[full])
             self.n_int = n_new
             self.n_int[surface] = self.n0
@@ -324,14 +320,8 @@ class Model:
         nf = ps.nfluid
         umax = float(np.sqrt(ps.u[:nf] ** 2 + ps.v[:nf] ** 2).max()) if nf else 0.0
         coef = self.numerics.shifting * self.h * umax * dt
-        off, nbr = nb
-        near = np.zeros(ps.n, dtype=bool)
-        # a neighbour of a surface particle is "near the surface"
-        counts = np.diff(off)
-        owners = np.repeat(np.arange(ps.n), counts)
-        near[nbr[surface[owners]]] = True
-        sx, sy = shifting_displacement(off, nbr, *geom[:2], geom[3], ps.vol, nf,
-                                       surface, near, coef)
+        sx, sy = shifting_displacement(*nb, *geom[:2], geom[3], ps.vol, nf, surface,
+                                       near_surface(*nb, surface), coef)
         ps.x[:nf] += sx
         ps.y[:nf] += sy
 
