@@ -249,18 +249,30 @@ def scaling(scene_path, out_csv, out_png, dxs=(0.01, 0.0071, 0.005, 0.0035, 0.00
         r["fitted_exponent"] = expo
     write_rows(rows, out_csv, first="dx")
 
+    scaling_plot(rows, out_png)
+    return rows, expo
+
+
+def scaling_plot(rows, out_png):
+    """Log-log per-step cost against N, with the phase split and the issue-4 targets."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import matplotlib.ticker as mticker
 
+    n = np.array([float(r["n_fluid"]) for r in rows])
+    t = np.array([float(r["ms_per_step_median"]) for r in rows])
+    expo = float(np.polyfit(np.log(n), np.log(t), 1)[0])
     fig, ax = plt.subplots(figsize=(5.5, 4))
-    ax.loglog(n, t, "o-", label=f"mfisph, {rows[0]['threads']} thread(s): "
-                                f"N^{expo:.2f}")
+    ax.loglog(n, t, "o-", label=f"mfisph, {rows[0]['threads']} thread(s): N^{expo:.2f}")
     for key, lab in (("ms_ppe_solve", "PPE solve"), ("ms_neighbours", "neighbours")):
-        ax.loglog(n, [r[key] for r in rows], ".--", label=lab)
+        ax.loglog(n, [float(r[key]) for r in rows], ".--", label=lab)
     ax.loglog(n, t[0] * (n / n[0]) ** 1.15, "k:", label="N^1.15 (target bound)")
     ax.loglog(n, n / 5e5 * 1e3, "r:", label="5e5 particle-steps/s (target)")
+    ax.xaxis.set_minor_formatter(mticker.NullFormatter())
+    ax.set_xticks(n)
+    ax.set_xticklabels([f"{v:.3g}" for v in n])
     ax.set_xlabel("fluid particles N")
     ax.set_ylabel("wall time per step (ms)")
     ax.grid(alpha=0.3, which="both")
@@ -269,4 +281,3 @@ def scaling(scene_path, out_csv, out_png, dxs=(0.01, 0.0071, 0.005, 0.0035, 0.00
     Path(out_png).parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out_png, dpi=150)
     plt.close(fig)
-    return rows, expo
