@@ -16,7 +16,9 @@
 # - The tank length is the one free number: the fluid area is 0.5 L - 0.15625 m2 for a tank
 #   L long, and 9041 particles at dx = 0.01 (0.9041 m2) give L = 2.12 m. `mfisph info`
 #   reports 9050 here (0.1 % more) (the staircase ramp holds a few more nodes than the exact triangle).
-# - The ramp is a lattice staircase of step dx, like every wall in mfisph.
+# - The ramp is a lattice staircase of step dx, like every wall in mfisph; its 45 degree face
+#   runs through the first fluid row, and the wall guard works on the staircase (the solid
+#   lattice cells), not on the exact polygon (which made the dx = 0.01 run diverge).
 # - The side walls stand 0.4 m above the water: at dx = 0.02 a splash particle at the left
 #   wall rose 0.15 m at t = 3.34 s and left a tank whose walls stopped at 0.65 m.
 name: ramp_three_fluid
