@@ -26,42 +26,10 @@ def _cell_index(x, y, xmin, ymin, size, ncx, ncy):
 
 
 @njit(cache=True, parallel=True)
-def _scan(x, y, radius2, cell, order, start, ncx, ncy, offsets, nbr, write):
-    """One pass over the 3 x 3 cells of every particle: count the neighbours into
-    ``offsets[i + 1]`` (write=False) or store them from ``offsets[i]`` on (write=True)."""
-    n = x.shape[0]
-    for i in prange(n):
-        c = cell[i]
-        cx = c % ncx
-        cy = c // ncx
-        k = offsets[i] if write else 0
-        for dy in range(-1, 2):
-            yy = cy + dy
-            if yy < 0 or yy >= ncy:
-                continue
-            for dx in range(-1, 2):
-                xx = cx + dx
-                if xx < 0 or xx >= ncx:
-                    continue
-                cc = yy * ncx + xx
-                for s in range(start[cc], start[cc + 1]):
-                    j = order[s]
-                    if j == i:
-                        continue
-                    rx = x[i] - x[j]
-                    ry = y[i] - y[j]
-                    if rx * rx + ry * ry < radius2:
-                        if write:
-                            nbr[k] = j
-                        k += 1
-        if not write:
-            offsets[i + 1] = k
-
-
-@njit(cache=True, parallel=True)
 def _scan_buffer(x, y, radius2, cell, order, start, ncx, ncy, buf, counts):
-    """Single pass into a fixed-width buffer ``buf[i, :]``; ``counts[i]`` may exceed the
-    width, in which case the caller falls back to the two-pass :func:`_scan`."""
+    """One pass over the 3 x 3 cells of every particle into a fixed-width buffer
+    ``buf[i, :]``. ``counts[i]`` is the exact neighbour count even where it exceeds the width,
+    so an overflow is redone once with a buffer wide enough."""
     n = x.shape[0]
     cap = buf.shape[1]
     for i in prange(n):
@@ -100,18 +68,17 @@ def _compact(buf, offsets, nbr):
 
 
 _WIDTH = 48
-"""Neighbour slots per particle of the single-pass search (a lattice at h = 1.3 dx has 20;
-a particle with more than this sends the search to the exact two-pass route)."""
+"""Neighbour slots per particle of the search buffer (a lattice at h = 1.3 dx has 20; a
+particle with more makes the search run once more with a buffer of the exact width)."""
 
 
 def find_neighbours(x: np.ndarray, y: np.ndarray, radius: float):
     """All pairs closer than ``radius`` (m), as CSR arrays ``(offsets, nbr)``.
 
     Cells have the size of ``radius``, so each particle scans its own and the 8 adjacent
-    cells, once, into a fixed-width buffer (two passes, count then fill, only where a
-    particle has more than ``_WIDTH`` neighbours). Particles outside the initial bounding
-    box are clamped into border cells, which keeps the search correct (only slower) for
-    escaped particles.
+    cells, once, into a fixed-width buffer (twice where a particle has more than ``_WIDTH``
+    neighbours). Particles outside the initial bounding box are clamped into border cells,
+    which keeps the search correct (only slower) for escaped particles.
     """
     x = np.ascontiguousarray(x, dtype=np.float64)
     y = np.ascontiguousarray(y, dtype=np.float64)
@@ -129,15 +96,11 @@ def find_neighbours(x: np.ndarray, y: np.ndarray, radius: float):
     offsets = np.zeros(n + 1, dtype=np.int64)
     buf = np.empty((n, _WIDTH), dtype=np.int64)
     _scan_buffer(x, y, r2, cell, order, start, ncx, ncy, buf, offsets[1:])
-    if offsets[1:].max() <= _WIDTH:
-        np.cumsum(offsets, out=offsets)
-        nbr = np.empty(offsets[-1], dtype=np.int64)
-        _compact(buf, offsets, nbr)
-        return offsets, nbr
-    offsets[:] = 0
-    empty = np.zeros(0, dtype=np.int64)
-    _scan(x, y, r2, cell, order, start, ncx, ncy, offsets, empty, False)
+    widest = int(offsets[1:].max())
+    if widest > _WIDTH:
+        buf = np.empty((n, widest), dtype=np.int64)
+        _scan_buffer(x, y, r2, cell, order, start, ncx, ncy, buf, offsets[1:])
     np.cumsum(offsets, out=offsets)
     nbr = np.empty(offsets[-1], dtype=np.int64)
-    _scan(x, y, r2, cell, order, start, ncx, ncy, offsets, nbr, True)
+    _compact(buf, offsets, nbr)
     return offsets, nbr
