@@ -74,14 +74,10 @@ def cmd_run(args):
         scene = dataclasses.replace(scene, fluids=tuple(fluids[f.name] for f in scene.fluids))
     sets = _parse_sets(args.set)
     if sets:
-        from .scene import SceneError
+        from .scene import check_numerics
 
         num = scene.numerics.replace(**sets)
-        from .defaults import CHOICES
-
-        for k, v in sets.items():
-            if k in CHOICES and v not in CHOICES[k]:
-                raise SceneError(f"--set {k}: {v!r} is not one of {', '.join(CHOICES[k])}")
+        check_numerics(num, "--set ")
         scene = dataclasses.replace(scene, numerics=num)
     progress = None if args.progress == "auto" else args.progress == "on"
     res = run(scene, args.out, progress=progress, checkpoint_every=args.checkpoint_every,

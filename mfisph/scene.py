@@ -176,6 +176,24 @@ class Scene:
         return self.turbulence_model != "none" and self.cs > 0.0
 
 
+POSITIVE_NUMERICS = ("h_over_dx", "cfl", "visc_factor", "force_factor", "dt_max", "dt_min",
+                     "ppe_rtol", "ppe_maxiter", "ppe_rebuild_every", "free_surface_threshold",
+                     "max_speed")
+
+
+def check_numerics(numerics, prefix: str) -> None:
+    """The value rules for :class:`~mfisph.defaults.Numerics`, wherever the values came from
+    (a scene's ``numerics:`` or ``--set``); ``prefix`` names the source in the message."""
+    from .defaults import CHOICES
+
+    for key, choices in CHOICES.items():
+        if getattr(numerics, key) not in choices:
+            raise SceneError(f"{prefix}{key}: {getattr(numerics, key)!r} is not one of "
+                             f"{', '.join(choices)}")
+    for key in POSITIVE_NUMERICS:
+        _positive(getattr(numerics, key), f"{prefix}{key}")
+
+
 def _positive(value, key):
     try:
         v = float(value)
@@ -266,10 +284,7 @@ def scene_from_dict(data: dict, source: str = "<dict>") -> Scene:
         numerics = Numerics().replace(**data.get("numerics", {}))
     except TypeError as exc:  # pragma: no cover - the schema catches unknown keys first
         raise SceneError(f"{source}: numerics: {exc}") from None
-    for key in ("h_over_dx", "cfl", "visc_factor", "force_factor", "dt_max", "dt_min",
-                "ppe_rtol", "ppe_maxiter", "ppe_rebuild_every", "free_surface_threshold",
-                "max_speed"):
-        _positive(getattr(numerics, key), f"numerics.{key}")
+    check_numerics(numerics, "numerics.")
     scene = Scene(
         name=data["name"], description=data.get("description", ""), fluids=tuple(fluids),
         walls=walls, blocks=tuple(blocks), t_end=t_end, output_interval=interval,

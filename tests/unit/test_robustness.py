@@ -89,6 +89,8 @@ def test_existing_result_is_never_overwritten(tmp_path):
     (["run", SCENE, "--t-end", "0", "--out", "x.nc"], "t_end must be positive"),
     (["run", SCENE, "--set", "kernel=gauss", "--out", "x.nc"], "kernel"),
     (["run", SCENE, "--set", "bogus=1", "--out", "x.nc"], "unknown numerical parameter"),
+    (["run", SCENE, "--set", "ppe_rebuild_every=0", "--out", "x.nc"], "ppe_rebuild_every"),
+    (["run", SCENE, "--set", "cfl=-1", "--out", "x.nc"], "cfl must be positive"),
     (["run", SCENE, "--out", "/proc/forbidden/x.nc"], "cannot"),
     (["analyse", "front", str(SCENES / "lock_exchange.yaml"), "--out", "f.nc"],
      "not a readable NetCDF"),
