@@ -4,8 +4,9 @@ pyamg builds the smoothed-aggregation hierarchy (the set-up: aggregation, prolon
 smoothing, Galerkin coarse operators); this module flattens it into plain arrays and runs
 the whole Krylov solve -- V-cycles, Gauss-Seidel sweeps, restriction, prolongation and the
 dense coarse solve -- inside one compiled function. Measured on the dx = 0.005 lock exchange
-(10^4 unknowns, 2 x 10^5 non-zeros): pyamg's own ``solve`` spends ~2.5 ms per V-cycle in
-Python dispatch, this one ~1 ms, and a whole solve drops from ~50 ms to ~10 ms.
+(10^4 unknowns, 2 x 10^5 non-zeros, one thread): a BiCGSTAB iteration (two V-cycles, two
+products) costs ~3.5-4 ms here against ~5-6 ms through pyamg's own solve, and a V-cycle about
+four sparse matrix-vector products, i.e. it is compute-bound now.
 
 A hierarchy is reusable: the PPE matrix of the next step has the same rows (every non-dummy
 particle, see :mod:`mfisph.pressure`) and nearly the same graph, so :meth:`Hierarchy.refresh`
