@@ -160,9 +160,9 @@ def pareto_plot(rows, out, default_cfl=_DEFAULT.cfl, default_rtol=_DEFAULT.ppe_r
         ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize=7)
     fig.tight_layout()
-    Path(out).parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=150)
-    plt.close(fig)
+    from .figures import save
+
+    save(fig, out, pdf=False)
 
 
 SKIP_CASES = {
@@ -278,6 +278,6 @@ def scaling_plot(rows, out_png):
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=7)
     fig.tight_layout()
-    Path(out_png).parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out_png, dpi=150)
-    plt.close(fig)
+    from .figures import save
+
+    save(fig, out_png, pdf=False)

@@ -25,11 +25,14 @@ FRONT_THEORY = {  # references.md section 2 (dense-front speed, m/s)
 FLUID_COLOURS = ["#2b6cb0", "#e53e3e", "#38a169", "#d69e2e", "#805ad5"]
 
 
-def _save(fig, out):
+def save(fig, out, pdf=True):
+    """Write ``fig`` to ``out`` (PNG, 150 dpi) and, for the paper figures, a PDF beside it;
+    the folder is created and the figure closed."""
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=150, bbox_inches="tight")
-    fig.savefig(out.with_suffix(".pdf"), bbox_inches="tight")
+    if pdf:
+        fig.savefig(out.with_suffix(".pdf"), bbox_inches="tight")
     plt.close(fig)
 
 
@@ -76,7 +79,7 @@ def fig_interface_profiles(profile_files, out, times=(1.08, 2.155)):
         ax.grid(alpha=0.3)
     axs[0].legend(fontsize=8, loc="upper right")
     axs[-1].set_xlabel("x (m)")
-    _save(fig, out)
+    save(fig, out)
 
 
 def _field_panel(ax, fld, k, name, cmap, vmin=None, vmax=None, quiver=False, label=""):
@@ -113,7 +116,7 @@ def fig_velocity_fields(field_files, out, times=(1.08, 2.155)):
             i += 1
         fld.close()
     fig.tight_layout()
-    _save(fig, out)
+    save(fig, out)
 
 
 def _interface_line(ax, prof_file, t, **kw):
@@ -137,7 +140,7 @@ def fig_pressure(field_file, profile_file, out, times=(1.08, 2.155)):
         ax.set_title(f"pressure, {_label(fld)}, t = {t:g} s", fontsize=9)
     fld.close()
     fig.tight_layout()
-    _save(fig, out)
+    save(fig, out)
 
 
 def fig_eddy_viscosity(field_file, profile_file, out, times=(1.08, 2.155)):
@@ -153,7 +156,7 @@ def fig_eddy_viscosity(field_file, profile_file, out, times=(1.08, 2.155)):
         _interface_line(ax, profile_file, t, color="c")
     fld.close()
     fig.tight_layout()
-    _save(fig, out)
+    save(fig, out)
 
 
 def _particles(ax, ds, k, size=2.0):
@@ -180,7 +183,7 @@ def fig_no_turbulence(traj_off, profile_on, out, times=(1.08, 2.155)):
     np.atleast_1d(axs)[0].legend(fontsize=7, loc="upper right", markerscale=3)
     ds.close()
     fig.tight_layout()
-    _save(fig, out)
+    save(fig, out)
 
 
 def fig_ramp_setup(traj, out):
@@ -193,7 +196,7 @@ def fig_ramp_setup(traj, out):
                  f"dx = {float(ds.attrs['dx']):g} m", fontsize=9)
     ax.legend(fontsize=7, loc="upper right", markerscale=4)
     ds.close()
-    _save(fig, out)
+    save(fig, out)
 
 
 def fig_ramp_snapshots(traj, out, times=(3.0, 3.4)):
@@ -208,7 +211,7 @@ def fig_ramp_snapshots(traj, out, times=(3.0, 3.4)):
     np.atleast_1d(axs)[0].legend(fontsize=7, loc="upper right", markerscale=4)
     ds.close()
     fig.tight_layout()
-    _save(fig, out)
+    save(fig, out)
 
 
 def fig_ramp_velocity(field_file, out, times=(3.0, 3.4)):
@@ -221,7 +224,7 @@ def fig_ramp_velocity(field_file, out, times=(3.0, 3.4)):
         ax.set_title(f"ramp velocity, {_label(fld)}, t = {t:g} s", fontsize=9)
     fld.close()
     fig.tight_layout()
-    _save(fig, out)
+    save(fig, out)
 
 
 def fig_front(front_files, out):
@@ -242,7 +245,7 @@ def fig_front(front_files, out):
     ax.set_ylim(0.2, 1.05)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
-    _save(fig, out)
+    save(fig, out)
 
 
 def fig_energy(energy_files, out):
@@ -260,7 +263,7 @@ def fig_energy(energy_files, out):
     ax.set_title("solid: kinetic; dashed: potential - initial; dotted: dissipated", fontsize=9)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
-    _save(fig, out)
+    save(fig, out)
 
 
 def animation(traj, out, fps=12):

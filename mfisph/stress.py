@@ -93,6 +93,6 @@ def _plot(rows, out):
     for ax in axs:
         ax.grid(alpha=0.3)
     fig.tight_layout()
-    Path(out).parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=150)
-    plt.close(fig)
+    from .figures import save
+
+    save(fig, out, pdf=False)
