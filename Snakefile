@@ -25,6 +25,7 @@ include: "workflow/rules/analyse.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/benchmark.smk"
 include: "workflow/rules/stress.smk"
+include: "workflow/rules/validate.smk"
 
 
 rule all:

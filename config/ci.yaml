@@ -28,3 +28,8 @@ stress:
   cfl: [0.1, 0.4]
   heavy_density: [1300, 3000]
   jitter: [0.2]
+validate:
+  dx: 0.04
+  t_end: 0.8
+  heavy_density: [1300, 2000]
+  scenes: [lock_exchange]

@@ -35,3 +35,10 @@ stress:
   heavy_density: [1010, 1100, 1300, 2000, 3000, 5000]
   jitter: [0.1, 0.2]
   long_t_end: 20.0
+# `snakemake -j2 validate`: dense-front Froude number against the two-layer theory, over the
+# heavy density (light fluid 1000 kg/m3) and the lock length (the two scenes)
+validate:
+  dx: 0.01
+  t_end: 1.2
+  heavy_density: [1050, 1100, 1300, 1600, 2000, 3000]
+  scenes: [lock_exchange, lock_exchange_long_lock]

@@ -10,33 +10,75 @@ import numpy as np
 from .defaults import NU_WATER
 from .kernels import KERNELS
 
+HEAD_WINDOW = (0.3, 1.0)
+"""Fit window of the dense front's head speed, s: after the release's acceleration (a few
+sqrt(H/g') ~ 0.3 s) and before the front feels the far wall (references.md section 2)."""
 
-def _frame(ds, k):
-    return {v: ds[v].values[k] for v in ("x", "y", "u", "v", "p") if v in ds}
 
-
-def front_position(x, y, fluid, kind, heavy, y_max=None, quantile=0.995):
-    """Dense-front position, m: the ``quantile`` of the x of heavy-fluid particles near the bed.
-
-    A high quantile rather than the maximum, so one stray particle does not set the front;
-    ``y_max`` (default: all heights) limits it to particles within that height of the bed.
-    """
-    m = (kind == 0) & (fluid == heavy)
-    if y_max is not None:
-        m &= y < y_max
-    if not m.any():
+def bottom_front(x, y, fluid_mask, heavy_mask, dx):
+    """Dense-front position on the bed, m (references.md section 2, ``shared/tools/health.py``):
+    the largest x where the heavy fraction of the fluid particles with y < 2 dx, binned by
+    dx, is still >= 0.5, interpolated to the 0.5 crossing between bin centres."""
+    near = fluid_mask & (y < 2 * dx)
+    if not near.any():
         return np.nan
-    return float(np.quantile(x[m], quantile))
+    edges = np.arange(0.0, x[fluid_mask].max() + dx, dx)
+    nall, _ = np.histogram(x[near], edges)
+    nh, _ = np.histogram(x[near & heavy_mask], edges)
+    frac = np.where(nall > 0, nh / np.maximum(nall, 1), 0.0)
+    good = np.nonzero(frac >= 0.5)[0]
+    if not len(good):
+        return np.nan
+    j = good[-1]
+    if j + 1 < len(frac) and nall[j + 1] > 0:
+        return float(0.5 * (edges[j] + edges[j + 1])
+                     + (frac[j] - 0.5) / max(frac[j] - frac[j + 1], 1e-12) * dx)
+    return float(edges[j + 1])
 
 
-def front_series(ds, heavy=0, quantile=0.995):
-    """Front position (m) at every output time of a trajectory dataset."""
-    fluid = ds["fluid"].values
+def front_series(ds, heavy=0):
+    """:func:`bottom_front` at every output time, m (``heavy``: the dense fluid's index)."""
     kind = ds["kind"].values
-    xs = ds["x"].values
-    ys = ds["y"].values
-    return np.array([front_position(xs[k], ys[k], fluid, kind, heavy, quantile=quantile)
+    fluid = ds["fluid"].values
+    isf = kind == 0
+    dx = float(ds.attrs["dx"])
+    xs, ys = ds["x"].values, ds["y"].values
+    return np.array([bottom_front(xs[k], ys[k], isf, isf & (fluid == heavy), dx)
                      for k in range(xs.shape[0])])
+
+
+FAR_WALL_FRACTION = 0.85
+"""The head-speed fit stops where the front has covered this fraction of the fluid's starting
+length: closer, it feels the far wall (fast currents of the density sweep get there before
+1 s)."""
+
+
+def head_speed(ds, heavy=0, window=HEAD_WINDOW):
+    """Least-squares slope of :func:`front_series` over ``window`` (cut where the front passes
+    :data:`FAR_WALL_FRACTION` of the tank length), m/s; NaN with fewer than 3 frames."""
+    t = ds["time"].values
+    xf = front_series(ds, heavy)
+    isf = ds["kind"].values == 0
+    half = 0.5 * float(ds.attrs["dx"])
+    x0 = float(ds["x"].values[0][isf].min()) - half  # the fluid's starting extent
+    x1 = float(ds["x"].values[0][isf].max()) + half
+    near_wall = xf > x0 + FAR_WALL_FRACTION * (x1 - x0)
+    t_stop = t[np.argmax(near_wall)] if near_wall.any() else np.inf
+    sel = ((t >= window[0] - 1e-9) & (t <= window[1] + 1e-9) & (t < t_stop)
+           & np.isfinite(xf))
+    return float(np.polyfit(t[sel], xf[sel], 1)[0]) if sel.sum() >= 3 else np.nan
+
+
+def theory_head_speed(ds, heavy=0):
+    """Two-layer dense-front speed (:mod:`mfisph.theory`) for the run's fluids and depth, m/s:
+    the heavy fluid ``heavy`` against the lightest, depth = the starting fluid's top face."""
+    from .theory import dense_front_speed
+
+    dens = np.atleast_1d(ds.attrs["fluid_densities"]).astype(float)
+    isf = ds["kind"].values == 0
+    depth = float(ds["y"].values[0][isf].max()) + 0.5 * float(ds.attrs["dx"])
+    g = float(np.hypot(*np.atleast_1d(ds.attrs["gravity"]).astype(float)))
+    return dense_front_speed(float(dens[heavy]), float(dens.min()), depth, g)
 
 
 def column_profile(x, y, select, edges, dx):
@@ -158,6 +200,7 @@ def hydrostatic_error(ds, k, depth, rho=1000.0, g=9.81, below=0.75):
 
 
 __all__ = [
-    "front_position", "front_series", "column_profile", "heavy_thickness", "fluid_volumes",
-    "grid_fields", "energy_budget", "nu_ratio", "hydrostatic_error", "_frame",
+    "bottom_front", "front_series", "head_speed",
+    "theory_head_speed", "column_profile", "heavy_thickness", "fluid_volumes", "grid_fields",
+    "energy_budget", "nu_ratio", "hydrostatic_error", "HEAD_WINDOW",
 ]

@@ -69,6 +69,17 @@ def _stress(args):
     return 0
 
 
+def _validate(args):
+    from . import validation
+
+    rows = validation.summarise(args.runs, args.table, args.plot)
+    for r in rows:
+        print(f"rho_l/rho_h = {r['density_ratio']:.3f}, lock {r['lock_length_m']:g} m: "
+              f"U = {r['head_speed']:.3f} m/s, theory {r['theory_speed']:.3f} "
+              f"({100 * r['error']:+.1f} %)")
+    return 0
+
+
 def _skip(args):
     from . import bench
 
@@ -107,6 +118,11 @@ def add_commands(sub):
     pk.add_argument("--t-end", type=float, default=0.5)
     pk.add_argument("--repeats", type=int, default=3)
     pk.set_defaults(handler=_skip)
+    pv = sub.add_parser("validate", help="front Froude number against two-layer theory")
+    pv.add_argument("runs", nargs="+", help="lock-release trajectories")
+    pv.add_argument("--table", required=True)
+    pv.add_argument("--plot", required=True)
+    pv.set_defaults(handler=_validate)
     ps = sub.add_parser("stress", help="classify stress runs: table and stability map")
     ps.add_argument("runs", nargs="+", help="run outputs (finished or .partial)")
     ps.add_argument("--table", required=True)

@@ -1,9 +1,9 @@
 """Run time against error: the table and Pareto plot of ``snakemake benchmark``.
 
-Errors are measured against references no run is tuned to: the published front speed
-(references.md section 2, two-layer value 0.446 m/s and Benjamin's heavy-referenced
-0.376 m/s), and the finest run of the sweep (front position at the snapshot times and the
-L1 difference of the heavy-fluid thickness profile).
+Errors are measured against references no run is tuned to: the two-layer theory of the
+dense front's head speed (:mod:`mfisph.theory`, 0.446 m/s for the paper's tank; measured as
+:func:`mfisph.analysis.head_speed`), and the finest run of the sweep (front position at the
+snapshot times and the L1 difference of the heavy-fluid thickness profile).
 """
 
 from __future__ import annotations
@@ -14,18 +14,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .analysis import front_series, heavy_thickness
+from .analysis import front_series, head_speed, heavy_thickness, theory_head_speed
 from .defaults import Numerics
 from .output import open_trajectory, partial_path
-
-THEORY = (0.376, 0.446)
-
-
-def _front_speed(ds, t0=0.5, t1=1.5):
-    t = ds["time"].values
-    xf = front_series(ds)
-    sel = (t >= t0) & (t <= min(t1, t[-1]))
-    return float(np.polyfit(t[sel], xf[sel], 1)[0]) if sel.sum() >= 3 else np.nan
 
 
 def _profile(ds, k, edges):
@@ -68,14 +59,14 @@ def summarise(files, reference, out_csv, times=(1.08, 2.155)):
             "wall_time_s": float(ds.attrs["wall_time_s"]),
             "particle_steps_per_s": float(ds.attrs["particle_steps_per_s"]),
             "peak_memory_mb": float(ds.attrs.get("peak_memory_mb", np.nan)),
-            "front_speed": _front_speed(ds),
+            "front_speed": head_speed(ds),
+            "theory_speed": theory_head_speed(ds),
             "outcome": "finished",
         }
         for name, v in phases.items():
             row[f"time_{name}_s"] = v
         row["front_speed_err_vs_theory"] = float(
-            min(abs(row["front_speed"] - c) for c in THEORY) /
-            THEORY[0]) if np.isfinite(row["front_speed"]) else np.nan
+            row["front_speed"] / row["theory_speed"] - 1.0)
         errs, l1s = [], []
         for s in times:
             k = int(np.argmin(np.abs(t - s)))

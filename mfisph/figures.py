@@ -17,11 +17,6 @@ import xarray as xr  # noqa: E402
 
 from .output import open_trajectory  # noqa: E402
 
-FRONT_THEORY = {  # references.md section 2 (dense-front speed, m/s)
-    "Fr = 1/2, heavy g'": 0.376,
-    "Fr = 1/2, light g'": 0.429,
-    "two-layer model": 0.446,
-}
 FLUID_COLOURS = ["#2b6cb0", "#e53e3e", "#38a169", "#d69e2e", "#805ad5"]
 
 
@@ -230,15 +225,21 @@ def fig_ramp_velocity(field_file, out, times=(3.0, 3.4)):
 def fig_front(front_files, out):
     """Front position against time for every run, with the published front speeds."""
     fig, ax = plt.subplots(figsize=(6.5, 4))
+    theory = None
     for f in front_files:
         d = xr.open_dataset(f, decode_times=False)
         turb = "on" if d.attrs.get("turbulence_model", "none") != "none" else "off"
         ax.plot(d["time"], d["front_x"], lw=1.5,
-                label=f"dx = {float(d.attrs['dx']):g} m, SPS {turb}")
+                label=f"dx = {float(d.attrs['dx']):g} m, SPS {turb}: "
+                      f"{float(d.attrs['head_speed_m_s']):.3f} m/s")
+        theory = float(d.attrs["theory_head_speed_m_s"])
+        x0 = float(d["front_x"].values[0])
         d.close()
-    t = np.linspace(0, 2.2, 50)
-    for (name, c), ls in zip(FRONT_THEORY.items(), ("--", "-.", ":")):
-        ax.plot(t, 0.25 + c * t, "k", ls=ls, lw=0.8, label=f"{name}: {c} m/s")
+    if theory is not None:
+        t = np.linspace(0, 2.2, 50)
+        ax.plot(t, x0 + theory * t, "k--", lw=0.8,
+                label=f"two-layer theory: {theory:.3f} m/s")
+        ax.axvspan(0.3, 1.0, color="0.9", zorder=0, label="head-speed fit window")
     ax.axhline(1.0, color="0.5", lw=0.8)
     ax.set_xlabel("t (s)")
     ax.set_ylabel("dense-front position (m)")

@@ -14,7 +14,14 @@ import numpy as np
 import xarray as xr
 
 from . import __version__
-from .analysis import energy_budget, front_series, grid_fields, heavy_thickness
+from .analysis import (
+    energy_budget,
+    front_series,
+    grid_fields,
+    head_speed,
+    heavy_thickness,
+    theory_head_speed,
+)
 from .defaults import NU_WATER
 from .output import TIME_UNITS, open_trajectory
 
@@ -69,12 +76,15 @@ def make_front(traj, out, heavy=0):
     ds = open_trajectory(traj)
     xf = front_series(ds, heavy=heavy)
     res = xr.Dataset(
-        {"front_x": ("time", xf, {"long_name": "dense-front position (99.5 % quantile of the "
-                                  "x of heavy-fluid particles)", "units": "m",
+        {"front_x": ("time", xf, {"long_name": "dense-front position on the bed (heavy "
+                                  "fraction 0.5 of the particles below 2 dx)", "units": "m",
                                   "standard_name": "projection_x_coordinate"})},
         coords={"time": _time_coord(ds["time"].values)},
-        attrs=_attrs(ds, "Dense-front position of an mfisph run") | {"featureType":
-                                                                      "timeSeries"})
+        attrs=_attrs(ds, "Dense-front position of an mfisph run") | {
+            "featureType": "timeSeries",
+            "head_speed_m_s": head_speed(ds, heavy),
+            "theory_head_speed_m_s": theory_head_speed(ds, heavy),
+            "head_speed_window_s": "0.3 - 1.0 (least squares)"})
     res["run"] = xr.DataArray(np.array(0, dtype=np.int32),
                               attrs={"cf_role": "timeseries_id", "long_name": "run"})
     res["front_x"].attrs["coordinates"] = "run"

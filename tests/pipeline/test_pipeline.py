@@ -17,8 +17,8 @@ SNAKEMAKE = [sys.executable, "-m", "snakemake"]
 
 @pytest.fixture(scope="module")
 def pipeline():
-    proc = subprocess.run(SNAKEMAKE + ["-j2", "--configfile", "config/ci.yaml"], cwd=ROOT,
-                          capture_output=True, text=True, timeout=3000)
+    proc = subprocess.run(SNAKEMAKE + ["-j2", "all", "validate", "--configfile", "config/ci.yaml"],
+                          cwd=ROOT, capture_output=True, text=True, timeout=3000)
     assert proc.returncode == 0, proc.stderr[-3000:]
     return RES
 
@@ -58,6 +58,24 @@ def test_notebook_executes_on_ci_outputs(pipeline):
                    resources={"metadata": {"path": str(ROOT)}}).execute()
     outputs = "".join(o.get("text", "") for c in nb.cells for o in c.get("outputs", []))
     assert "front speed" in outputs
+
+
+def test_validation_table_against_two_layer_theory(pipeline):
+    """One row per swept case, each with its two-layer theory speed (mfisph.theory for the
+    run's densities and depth) and a finite head speed; the plot is drawn."""
+    import csv
+
+    from mfisph.theory import dense_front_speed
+
+    with open(pipeline / "validate" / "froude.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(rows) == 2
+    for r in rows:
+        theory = dense_front_speed(float(r["rho_heavy"]), float(r["rho_light"]),
+                                   float(r["depth_m"]))
+        assert float(r["theory_speed"]) == pytest.approx(theory, rel=1e-9)
+        assert 0.0 < float(r["head_speed"]) < 2.0 * theory
+    assert (pipeline / "validate" / "froude.png").stat().st_size > 5000
 
 
 def test_slurm_profile_resolves_dag():

@@ -41,6 +41,14 @@ properties:
       heavy_density: {type: array, items: {type: number, exclusiveMinimum: 0}}
       jitter: {type: array, items: {type: number, minimum: 0}}
       long_t_end: {type: number, exclusiveMinimum: 0}
+  validate:
+    type: object
+    additionalProperties: false
+    properties:
+      dx: {type: number, exclusiveMinimum: 0}
+      t_end: {type: number, exclusiveMinimum: 0}
+      heavy_density: {type: array, items: {type: number, exclusiveMinimum: 0}}
+      scenes: {type: array, items: {type: string, pattern: "^[A-Za-z0-9_.-]+$"}}
   figures:
     type: object
     required: [resolutions, reference, no_turbulence, ramp]

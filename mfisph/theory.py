@@ -1,0 +1,113 @@
+"""Front speeds of a full-depth lock exchange from two-layer shallow-water theory.
+
+The one place the project takes its reference front speeds from (``references.md`` section 2).
+Rigid lid, depth H, heavy fluid rho_h behind the gate, light rho_l ahead, no mixing. In the
+non-Boussinesq lock exchange (Lowe, Rottman & Linden 2005, JFM 537; 0.61 <= rho_l/rho_h <= 1
+covers the paper's cases) the solution has no internal bore:
+
+- the light front runs into the heavy fluid as Benjamin's (1968) energy-conserving current of
+  half the depth, at U_l = 1/2 sqrt(g'_h H) with g'_h = g (rho_h - rho_l) / rho_h;
+- behind it the two layers are half and half, the heavy one moving forward at U_l;
+- an expansion wave of the slow characteristic family carries that state to the dense
+  front, where Benjamin's condition for a dense current of depth h in the light ambient
+  closes it: U_d^2 = g'_l H (h/H)(1 - h/H)(2 - h/H) / (1 + h/H), g'_l = g (rho_h - rho_l)
+  / rho_l.
+
+For 1300 / 1000 kg/m3 and H = 0.25 m: U_d = 0.446 m/s at h = 0.43 H, U_l = 0.376 m/s (the
+numbers of references.md section 2, which :mod:`tests.unit.test_theory` checks). In the
+Boussinesq limit both fronts run at 1/2 sqrt(g' H) at half depth.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+G = 9.81
+"""Gravitational acceleration of the project's scenes, m/s^2."""
+
+
+@dataclass(frozen=True)
+class LockExchangeFronts:
+    """Front speeds (m/s) and the dense front's depth fraction h/H."""
+
+    dense_speed: float
+    dense_depth: float
+    light_speed: float
+
+
+def benjamin_speed(eta: float, g_prime: float, depth: float) -> float:
+    """Benjamin's (1968) energy-conserving speed of a current filling eta of the depth, m/s."""
+    return math.sqrt(g_prime * depth * eta * (1.0 - eta) * (2.0 - eta) / (1.0 + eta))
+
+
+def _flux(state, rho_h, rho_l, gdepth):
+    """Fluxes of the rigid-lid two-layer equations in (eta, q), q = rho_h u_h - rho_l u_l,
+    with zero net volume flux (u_h = (1 - eta) s, u_l = -eta s, s = u_h - u_l)."""
+    eta, q = state
+    s = q / (rho_h * (1.0 - eta) + rho_l * eta)
+    return np.array([eta * (1.0 - eta) * s,
+                     0.5 * rho_h * (1.0 - eta) ** 2 * s * s - 0.5 * rho_l * eta * eta * s * s
+                     + (rho_h - rho_l) * gdepth * eta])
+
+
+def _slow_direction(state, rho_h, rho_l, gdepth):
+    """dq/deta along the slow characteristic family (the smaller eigenvalue)."""
+    jac = np.empty((2, 2))
+    for j, d in enumerate((1e-7, 1e-7 * max(1.0, abs(state[1])))):
+        e = np.zeros(2)
+        e[j] = d
+        jac[:, j] = (_flux(state + e, rho_h, rho_l, gdepth)
+                     - _flux(state - e, rho_h, rho_l, gdepth)) / (2 * d)
+    w, v = np.linalg.eig(jac)
+    r = v[:, int(np.argmin(w.real))].real
+    return r[1] / r[0]
+
+
+def lock_exchange_fronts(rho_heavy: float, rho_light: float, depth: float,
+                         g: float = G) -> LockExchangeFronts:
+    """Dense and light front speeds of a full-depth lock release (see the module docstring).
+
+    Raises ``ValueError`` unless rho_heavy > rho_light > 0 and depth > 0.
+    """
+    if not (rho_heavy > rho_light > 0.0) or depth <= 0.0:
+        raise ValueError("need rho_heavy > rho_light > 0 and depth > 0")
+    gh = g * (rho_heavy - rho_light) / rho_heavy
+    gl = g * (rho_heavy - rho_light) / rho_light
+    u_light = 0.5 * math.sqrt(gh * depth)
+    gdepth = g * depth
+    state = np.array([0.5, 2.0 * u_light * 0.5 * (rho_heavy + rho_light)])
+
+    def mismatch(st):
+        eta = st[0]
+        u_heavy = (1.0 - eta) * st[1] / (rho_heavy * (1.0 - eta) + rho_light * eta)
+        return u_heavy - benjamin_speed(eta, gl, depth)
+
+    step = -1e-3
+    prev = mismatch(state)
+    if abs(prev) < 1e-12 * u_light:
+        return LockExchangeFronts(benjamin_speed(0.5, gl, depth), 0.5, u_light)
+    while state[0] > 0.05:
+        # one RK4 step of dq/deta along the expansion wave
+        k1 = _slow_direction(state, rho_heavy, rho_light, gdepth)
+        k2 = _slow_direction(state + 0.5 * step * np.array([1, k1]), rho_heavy, rho_light,
+                             gdepth)
+        k3 = _slow_direction(state + 0.5 * step * np.array([1, k2]), rho_heavy, rho_light,
+                             gdepth)
+        k4 = _slow_direction(state + step * np.array([1, k3]), rho_heavy, rho_light, gdepth)
+        new = state + step * np.array([1.0, (k1 + 2 * k2 + 2 * k3 + k4) / 6.0])
+        cur = mismatch(new)
+        if np.sign(cur) != np.sign(prev):
+            frac = prev / (prev - cur)  # linear interpolation of the crossing
+            eta = float(state[0] + frac * (new[0] - state[0]))
+            return LockExchangeFronts(benjamin_speed(eta, gl, depth), eta, u_light)
+        state, prev = new, cur
+    raise ValueError("no dense front found on the expansion wave (density ratio outside the "
+                     "two-layer theory's range)")
+
+
+def dense_front_speed(rho_heavy: float, rho_light: float, depth: float, g: float = G) -> float:
+    """The dense front's speed of :func:`lock_exchange_fronts`, m/s."""
+    return lock_exchange_fronts(rho_heavy, rho_light, depth, g).dense_speed

@@ -1,0 +1,49 @@
+"""Two-layer lock-exchange theory (mfisph.theory) against references.md section 2."""
+
+import math
+
+import pytest
+
+from mfisph.theory import benjamin_speed, dense_front_speed, lock_exchange_fronts
+
+
+def test_paper_tank_matches_references():
+    """1300 / 1000 kg/m3, H = 0.25 m: dense front 0.446 m/s at ~0.43 H, light front 0.376 m/s
+    (references.md section 2, the two-layer non-Boussinesq estimate)."""
+    f = lock_exchange_fronts(1300.0, 1000.0, 0.25)
+    assert f.dense_speed == pytest.approx(0.446, abs=0.002)
+    assert f.dense_depth == pytest.approx(0.43, abs=0.01)
+    assert f.light_speed == pytest.approx(0.376, abs=0.001)
+    # the dense front is Benjamin's current in the light fluid at that depth
+    gl = 9.81 * 300.0 / 1000.0
+    assert f.dense_speed == pytest.approx(benjamin_speed(f.dense_depth, gl, 0.25), rel=1e-9)
+
+
+def test_boussinesq_limit_is_half_depth_at_half_sqrt_g_prime_h():
+    """Equal densities in the limit: both fronts at 1/2 sqrt(g' H), half the depth each."""
+    f = lock_exchange_fronts(1001.0, 1000.0, 0.25)
+    half = 0.5 * math.sqrt(9.81 * 1.0 / 1001.0 * 0.25)
+    assert f.light_speed == pytest.approx(half, rel=1e-9)
+    assert f.dense_speed == pytest.approx(half, rel=2e-3)
+    assert f.dense_depth == pytest.approx(0.5, abs=2e-3)
+
+
+def test_dense_front_outruns_light_front_and_thins_with_density_ratio():
+    """Non-Boussinesq asymmetry (Lowe et al. 2005): the dense front is the faster one and the
+    shallower, more so as the density ratio grows."""
+    prev = None
+    for rho in (1050.0, 1300.0, 2000.0):
+        f = lock_exchange_fronts(rho, 1000.0, 0.25)
+        assert f.dense_speed > f.light_speed
+        if prev is not None:
+            assert f.dense_depth < prev.dense_depth
+        prev = f
+    assert dense_front_speed(1300.0, 1000.0, 0.5) == pytest.approx(
+        dense_front_speed(1300.0, 1000.0, 0.25) * math.sqrt(2.0), rel=1e-6)
+
+
+@pytest.mark.parametrize("args", [(1000.0, 1300.0, 0.25), (1300.0, 1000.0, 0.0),
+                                  (1300.0, -1.0, 0.25)])
+def test_bad_input_raises(args):
+    with pytest.raises(ValueError):
+        lock_exchange_fronts(*args)

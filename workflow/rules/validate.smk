@@ -1,0 +1,38 @@
+# Validation across the parameter space (`snakemake -j2 validate`): the dense-front Froude
+# number of full-depth lock releases against the two-layer theory, sweeping the heavy density
+# and the lock length (config `validate:`). Every run must finish: a diverging run fails the
+# target, as it should.
+VAL = config.get("validate", {})
+VAL_CASES = {f"{scene}_rho{rho:g}": (scene, rho)
+             for scene in VAL.get("scenes", []) for rho in VAL.get("heavy_density", [])}
+
+
+rule validate_run:
+    input:
+        scene=lambda w: f"config/scenes/{VAL_CASES[w.case][0]}.yaml",
+    output:
+        f"{RES}/validate/{{case}}.nc",
+    log:
+        f"{RES}/logs/validate/{{case}}.log",
+    params:
+        rho=lambda w: VAL_CASES[w.case][1],
+        dx=VAL.get("dx", 0.01),
+        t_end=VAL.get("t_end", 1.2),
+    threads: 1
+    shell:
+        "NUMBA_NUM_THREADS={threads} mfisph run {input.scene} --dx {params.dx} "
+        "--t-end {params.t_end} --density heavy={params.rho} --out {output} --overwrite "
+        "--progress on 2> {log}"
+
+
+rule validate:
+    input:
+        expand(f"{RES}/validate/{{case}}.nc", case=VAL_CASES),
+    output:
+        table=f"{RES}/validate/froude.csv",
+        plot=report(f"{RES}/validate/froude.png", caption="../report/validate.rst",
+                    category="Fast and accurate"),
+    log:
+        f"{RES}/logs/validate.log",
+    shell:
+        "mfisph validate {input} --table {output.table} --plot {output.plot} > {log} 2>&1"
