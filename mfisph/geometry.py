@@ -179,8 +179,7 @@ class SolidCells:
 
 def _tank_nodes(scene, dx: float):
     """Lattice nodes strictly inside the walls' bounding box, and which lie in a wall."""
-    xs = [b for s in scene.walls for b in s.bounds()]
-    box = (min(xs[0::4]), min(xs[1::4]), max(xs[2::4]), max(xs[3::4]))
+    box = scene.tank_bounds()
     nodes = lattice(*box, dx)
     inbox = ((nodes[:, 0] > box[0]) & (nodes[:, 0] < box[2])
              & (nodes[:, 1] > box[1]) & (nodes[:, 1] < box[3]))

@@ -358,13 +358,14 @@ class Model:
         for name, arr in (("x", ps.x), ("y", ps.y), ("u", ps.u), ("v", ps.v), ("p", ps.p)):
             if not np.all(np.isfinite(arr[:nf])):
                 raise Divergence(f"t = {t:.4f} s, step {step}: non-finite {name}")
-        xmin, ymin, xmax, ymax = self.bounds
+        xmin, ymin, xmax, ymax = self.scene.domain()
         out = ((ps.x[:nf] < xmin) | (ps.x[:nf] > xmax) | (ps.y[:nf] < ymin)
                | (ps.y[:nf] > ymax))
         if out.any():
             i = int(np.flatnonzero(out)[0])
             raise Divergence(f"t = {t:.4f} s, step {step}: {int(out.sum())} particle(s) left "
-                             f"the tank (particle {i} at ({ps.x[i]:.3f}, {ps.y[i]:.3f}) m)")
+                             f"the domain (particle {i} at ({ps.x[i]:.3f}, {ps.y[i]:.3f}) m; "
+                             f"domain x {xmin:g}..{xmax:g}, y {ymin:g}..{ymax:g} m)")
         speed = float(np.sqrt(ps.u[:nf] ** 2 + ps.v[:nf] ** 2).max()) if nf else 0.0
         if speed > self.numerics.max_speed:
             raise Divergence(f"t = {t:.4f} s, step {step}: speed {speed:.3g} m/s exceeds "
@@ -372,5 +373,4 @@ class Model:
 
     @property
     def bounds(self):
-        xs = [b for s in self.scene.walls for b in s.bounds()]
-        return min(xs[0::4]), min(xs[1::4]), max(xs[2::4]), max(xs[3::4])
+        return self.scene.tank_bounds()

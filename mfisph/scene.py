@@ -96,6 +96,8 @@ SCENE_SCHEMA = {
         },
         "numerics": {"type": "object", "additionalProperties": False,
                      "properties": _numerics_props},
+        "domain": {"type": "object", "additionalProperties": False,
+                   "properties": {"top_margin": {"type": "number"}}},
     },
 }
 
@@ -148,6 +150,20 @@ class Scene:
     description: str = ""
     numerics: Numerics = field(default_factory=Numerics)
     source_file: str = ""
+    domain_top_margin: float = 1.0
+
+    def tank_bounds(self) -> tuple:
+        """(xmin, ymin, xmax, ymax) of the walls, m."""
+        xs = [b for s in self.walls for b in s.bounds()]
+        return min(xs[0::4]), min(xs[1::4]), max(xs[2::4]), max(xs[3::4])
+
+    def domain(self) -> tuple:
+        """(xmin, ymin, xmax, ymax) a fluid particle may occupy, m: the tank's walls extended
+        upwards by ``domain_top_margin`` (scene key ``domain: {top_margin: ...}``, default
+        1 m), so a splash or a run-up above the wall tops but between the walls is still in
+        the tank; past a wall's outer face, below the bed or above that top it is not."""
+        x0, y0, x1, y1 = self.tank_bounds()
+        return x0, y0, x1, y1 + self.domain_top_margin
 
     def with_run_options(self, dx=None, turbulence=None, t_end=None) -> Scene:
         """A copy with command-line overrides applied and re-checked."""
@@ -290,7 +306,9 @@ def scene_from_dict(data: dict, source: str = "<dict>") -> Scene:
         walls=walls, blocks=tuple(blocks), t_end=t_end, output_interval=interval,
         snapshots=snaps, gravity=g, free_surface=bool(data.get("free_surface", True)),
         turbulence_model=model, cs=cs,
-        dx=_positive(data.get("dx", 0.01), "dx"), numerics=numerics, source_file=source)
+        dx=_positive(data.get("dx", 0.01), "dx"), numerics=numerics, source_file=source,
+        domain_top_margin=_positive(data.get("domain", {}).get("top_margin", 1.0),
+                                    "domain.top_margin"))
     try:
         check_geometry(scene)
     except SceneError as exc:
@@ -328,8 +346,7 @@ def check_geometry(scene: Scene) -> None:
     from .geometry import lattice_in_shape, points_in_shape
 
     dx = scene.dx
-    xs = [b for s in scene.walls for b in s.bounds()]
-    xmin, ymin, xmax, ymax = (min(xs[0::4]), min(xs[1::4]), max(xs[2::4]), max(xs[3::4]))
+    xmin, ymin, xmax, ymax = scene.tank_bounds()
     nodes = (xmax - xmin) * (ymax - ymin) / (dx * dx)
     if nodes > MAX_LATTICE_NODES:
         raise SceneError(f"dx = {dx:g} m puts ~{nodes:.3g} lattice nodes in the tank, more "

@@ -88,12 +88,18 @@ def run_attrs(model: Model) -> dict:
         "tank_ymin": model.bounds[1],
         "tank_xmax": model.bounds[2],
         "tank_ymax": model.bounds[3],
+        "domain_ymax": scene_domain_top(sc),
         "n_fluid_particles": model.particles.nfluid,
         "n_wall_particles": model.particles.nwall,
         "n_dummy_particles": model.particles.ndummy,
     }
     attrs.update(model.numerics.as_attrs())
     return attrs
+
+
+def scene_domain_top(scene) -> float:
+    """The top of the domain a fluid particle may occupy (:meth:`Scene.domain`), m."""
+    return scene.domain()[3]
 
 
 def _fingerprint(attrs) -> str:

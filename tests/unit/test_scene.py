@@ -87,3 +87,26 @@ def test_missing_and_malformed_files(tmp_path):
     bad.write_text("- just\n- a list\n")
     with pytest.raises(SceneError, match="mapping"):
         load_scene(bad)
+
+
+def test_domain_extends_the_walls_upwards_and_a_run_up_is_not_an_escape():
+    """A particle above the wall tops but between the walls (a splash, a run-up) is in the
+    domain; past a wall's outer face or above the domain top it has left (issue: a dam-break
+    run-up stopped the run as 'left the tank')."""
+    from mfisph.integrator import Divergence, Model
+
+    scene = load_scene(SCENES / "lock_exchange.yaml").with_run_options(dx=0.04)
+    x0, y0, x1, y1 = scene.domain()
+    assert (x0, y0, x1) == scene.tank_bounds()[:3]
+    assert y1 == pytest.approx(scene.tank_bounds()[3] + 1.0)
+    m = Model.from_scene(scene)
+    ps = m.particles
+    ps.x[0], ps.y[0] = 0.5, 0.6  # above the 0.4 m wall tops, inside the tank
+    m.check(0.1, 1)
+    ps.x[0] = 1.2  # past the right wall's outer face
+    with pytest.raises(Divergence, match="left the domain"):
+        m.check(0.1, 1)
+    bad = yaml.safe_load((SCENES / "lock_exchange.yaml").read_text())
+    bad["domain"] = {"top_margin": -1}
+    with pytest.raises(SceneError, match="domain.top_margin"):
+        scene_from_dict(bad)
