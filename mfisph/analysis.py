@@ -81,18 +81,27 @@ def theory_head_speed(ds, heavy=0):
     return dense_front_speed(float(dens[heavy]), float(dens.min()), depth, g)
 
 
-def column_profile(x, y, select, edges, dx):
-    """Height of the top of the selected particles in each x bin, m (NaN where empty).
+def frame_index(ds, t: float) -> int:
+    """Index of the output frame at simulated time ``t`` (s): the nearest one, which must lie
+    within half an output interval of ``t``; otherwise ``ValueError`` naming the times held."""
+    times = np.asarray(ds["time"].values, dtype=float)
+    k = int(np.argmin(np.abs(times - t)))
+    interval = float(ds.attrs.get("output_interval", np.inf))
+    if abs(times[k] - t) > 0.5 * interval + 1e-9:
+        raise ValueError(f"no output frame at t = {t:g} s (the run holds {len(times)} frames "
+                         f"from {times[0]:g} to {times[-1]:g} s every {interval:g} s)")
+    return k
 
-    The top is the highest particle centre plus dx/2, the face of its lattice cell.
-    """
+
+def column_profile(x, y, select, edges, dx):
+    """Height of the top of the selected particles in each x bin, m (NaN where empty): the
+    highest particle centre plus dx/2, the face of its lattice cell (for the free surface:
+    the column top; on the starting lattice of a still tank, exactly its depth)."""
     idx = np.digitize(x[select], edges) - 1
     out = np.full(len(edges) - 1, np.nan)
     ys = y[select]
-    for b in range(len(edges) - 1):
-        sel = ys[idx == b]
-        if sel.size:
-            out[b] = np.quantile(sel, 0.95) + 0.5 * dx
+    ok = (idx >= 0) & (idx < len(out))
+    np.fmax.at(out, idx[ok], ys[ok] + 0.5 * dx)
     return out
 
 
@@ -200,7 +209,7 @@ def hydrostatic_error(ds, k, depth, rho=1000.0, g=9.81, below=0.75):
 
 
 __all__ = [
-    "bottom_front", "front_series", "head_speed",
+    "bottom_front", "front_series", "head_speed", "frame_index",
     "theory_head_speed", "column_profile", "heavy_thickness", "fluid_volumes", "grid_fields",
     "energy_budget", "nu_ratio", "hydrostatic_error", "HEAD_WINDOW",
 ]

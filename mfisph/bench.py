@@ -14,7 +14,13 @@ from pathlib import Path
 
 import numpy as np
 
-from .analysis import front_series, head_speed, heavy_thickness, theory_head_speed
+from .analysis import (
+    frame_index,
+    front_series,
+    head_speed,
+    heavy_thickness,
+    theory_head_speed,
+)
 from .defaults import Numerics
 from .output import open_trajectory, partial_path
 
@@ -29,7 +35,6 @@ def summarise(files, reference, out_csv, times=(1.08, 2.155)):
     reference run and theory. Returns the rows."""
     ref = open_trajectory(reference)
     edges = np.linspace(0.0, 1.0, 26)
-    tref = ref["time"].values
     ref_front = front_series(ref)
     rows = []
     for f in files:
@@ -46,7 +51,6 @@ def summarise(files, reference, out_csv, times=(1.08, 2.155)):
                              "front_speed_err_vs_theory": np.nan, "wall_time_s": np.nan})
             continue
         ds = open_trajectory(f)
-        t = ds["time"].values
         xf = front_series(ds)
         phases = json.loads(ds.attrs.get("phase_times_s", "{}"))
         row = {
@@ -69,8 +73,8 @@ def summarise(files, reference, out_csv, times=(1.08, 2.155)):
             row["front_speed"] / row["theory_speed"] - 1.0)
         errs, l1s = [], []
         for s in times:
-            k = int(np.argmin(np.abs(t - s)))
-            kr = int(np.argmin(np.abs(tref - s)))
+            k = frame_index(ds, s)
+            kr = frame_index(ref, s)
             errs.append(abs(xf[k] - ref_front[kr]))
             l1s.append(float(np.abs(_profile(ds, k, edges) - _profile(ref, kr, edges)).mean()))
             row[f"front_at_{s:g}"] = float(xf[k])

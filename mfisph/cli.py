@@ -33,6 +33,9 @@ def _add_run(sub):
     p.add_argument("--summary", help="also write the run figures as JSON here")
 
 
+_BOOLS = {"true": True, "yes": True, "1": True, "false": False, "no": False, "0": False}
+
+
 def _parse_sets(items):
     from .defaults import Numerics
 
@@ -45,8 +48,13 @@ def _parse_sets(items):
         if k not in known:
             raise ValueError(f"--set: unknown numerical parameter {k!r}")
         typ = known[k]
+        if typ is bool:
+            if v.lower() not in _BOOLS:
+                raise ValueError(f"--set {k}: {v!r} is not a boolean (true/false, yes/no, 1/0)")
+            out[k] = _BOOLS[v.lower()]
+            continue
         try:
-            out[k] = typ(v) if typ is not bool else v.lower() in ("1", "true", "yes")
+            out[k] = typ(v)
         except ValueError:
             raise ValueError(f"--set {k}: {v!r} is not a valid {typ.__name__}") from None
     return out

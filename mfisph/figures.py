@@ -42,7 +42,9 @@ def _walls(ax, ds, k=0):
 
 
 def _frame(ds, t):
-    return int(np.argmin(np.abs(ds["time"].values - t)))
+    from .analysis import frame_index
+
+    return frame_index(ds, t)
 
 
 def _tank(ax, ds, ymax=None):
@@ -61,7 +63,7 @@ def fig_interface_profiles(profile_files, out, times=(1.08, 2.155)):
     for f in profile_files:
         p = xr.open_dataset(f, decode_times=False)
         for ax, t in zip(axs, times):
-            k = int(np.argmin(np.abs(p["time"].values - t)))
+            k = _frame(p, t)
             ax.plot(p["x"], p["interface_height"][k], lw=1.6,
                     label=f"dx = {float(p.attrs['dx']):g} m")
             ax.plot(p["x"], p["surface_height"][k], lw=0.8, ls=":", color=ax.lines[-1].get_color())
@@ -102,7 +104,7 @@ def fig_velocity_fields(field_files, out, times=(1.08, 2.155)):
     for f in field_files:
         fld = xr.open_dataset(f, decode_times=False)
         for t in times:
-            k = int(np.argmin(np.abs(fld["time"].values - t)))
+            k = _frame(fld, t)
             _field_panel(axs[i], fld, k, "speed", "viridis", 0, 0.5, quiver=True,
                          label="speed (m/s)")
             axs[i].set_title(f"({'abc'[i // len(times)]}) dx = {float(fld.attrs['dx']):g} m,"
@@ -116,7 +118,7 @@ def fig_velocity_fields(field_files, out, times=(1.08, 2.155)):
 
 def _interface_line(ax, prof_file, t, **kw):
     p = xr.open_dataset(prof_file, decode_times=False)
-    k = int(np.argmin(np.abs(p["time"].values - t)))
+    k = _frame(p, t)
     ax.plot(p["x"], p["interface_height"][k], **({"color": "k", "lw": 1.8} | kw))
     p.close()
 
@@ -126,7 +128,7 @@ def fig_pressure(field_file, profile_file, out, times=(1.08, 2.155)):
     fld = xr.open_dataset(field_file, decode_times=False)
     fig, axs = plt.subplots(len(times), 1, figsize=(7.5, 2.3 * len(times)))
     for ax, t in zip(np.atleast_1d(axs), times):
-        k = int(np.argmin(np.abs(fld["time"].values - t)))
+        k = _frame(fld, t)
         _field_panel(ax, fld, k, "p_norm", "cividis", 0, 0.33, label="p / (rho_w g) (m)")
         X, Y = np.meshgrid(fld["x"].values, fld["y"].values)
         ax.contour(X, Y, fld["p_norm"].values[k], levels=np.arange(0.025, 0.35, 0.025),
@@ -143,7 +145,7 @@ def fig_eddy_viscosity(field_file, profile_file, out, times=(1.08, 2.155)):
     fld = xr.open_dataset(field_file, decode_times=False)
     fig, axs = plt.subplots(len(times), 1, figsize=(7.5, 2.3 * len(times)))
     for ax, t in zip(np.atleast_1d(axs), times):
-        k = int(np.argmin(np.abs(fld["time"].values - t)))
+        k = _frame(fld, t)
         if "nu_ratio" in fld:
             _field_panel(ax, fld, k, "nu_ratio", "magma", 0, None, label="nu_T / nu")
             ax.set_title(f"eddy viscosity, {_label(fld)}, t = {t:g} s, max "
@@ -214,7 +216,7 @@ def fig_ramp_velocity(field_file, out, times=(3.0, 3.4)):
     fld = xr.open_dataset(field_file, decode_times=False)
     fig, axs = plt.subplots(len(times), 1, figsize=(9, 2.6 * len(times)))
     for ax, t in zip(np.atleast_1d(axs), times):
-        k = int(np.argmin(np.abs(fld["time"].values - t)))
+        k = _frame(fld, t)
         _field_panel(ax, fld, k, "speed", "viridis", 0, 0.4, quiver=True, label="speed (m/s)")
         ax.set_title(f"ramp velocity, {_label(fld)}, t = {t:g} s", fontsize=9)
     fld.close()

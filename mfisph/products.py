@@ -15,7 +15,9 @@ import xarray as xr
 
 from . import __version__
 from .analysis import (
+    column_profile,
     energy_budget,
+    frame_index,
     front_series,
     grid_fields,
     head_speed,
@@ -67,8 +69,7 @@ def _write(ds: xr.Dataset, out):
 
 
 def _frames(ds, times):
-    t = ds["time"].values
-    return [int(np.argmin(np.abs(t - s))) for s in times]
+    return [frame_index(ds, s) for s in times]
 
 
 def make_front(traj, out, heavy=0):
@@ -96,7 +97,6 @@ def make_profiles(traj, out, times, heavy=0, bins=None):
     """Heavy-fluid thickness (interface height) and free-surface height along x."""
     ds = open_trajectory(traj)
     dx = float(ds.attrs["dx"])
-    x0, x1 = float(ds.attrs["tank_xmin"]), float(ds.attrs["tank_xmax"])
     fluid_x = ds["x"].values[0][ds["kind"].values == 0]
     lo, hi = float(fluid_x.min()) - 0.5 * dx, float(fluid_x.max()) + 0.5 * dx
     nb = bins or max(10, int(round((hi - lo) / (2 * dx))))
@@ -110,24 +110,18 @@ def make_profiles(traj, out, times, heavy=0, bins=None):
     for i, k in enumerate(ks):
         x, y = ds["x"].values[k], ds["y"].values[k]
         thick[i] = heavy_thickness(x, y, fl, kind, heavy, edges, dx)
-        m = kind == 0
-        idx = np.digitize(x[m], edges) - 1
-        ym = y[m]
-        for b in range(nb):
-            sel = ym[idx == b]
-            surf[i, b] = (np.quantile(sel, 0.9) + 0.5 * dx) if sel.size else np.nan
+        surf[i] = column_profile(x, y, kind == 0, edges, dx)
     res = xr.Dataset(
         {"interface_height": (("time", "x"), thick,
                               {"long_name": "heavy-fluid thickness (area of heavy particles "
                                "per unit length): the interface height", "units": "m"}),
          "surface_height": (("time", "x"), surf,
-                            {"long_name": "free-surface height (90 % quantile of particle "
-                             "heights + dx/2)", "units": "m"})},
+                            {"long_name": "free-surface height (the column top: highest "
+                             "particle centre + dx/2)", "units": "m"})},
         coords={"time": _time_coord(np.asarray(ds["time"].values)[ks]),
                 "x": ("x", xc, {"standard_name": "projection_x_coordinate", "units": "m",
                                 "axis": "X", "long_name": "x"})},
         attrs=_attrs(ds, "Interface and free-surface profiles of an mfisph run"))
-    _ = (x0, x1)
     _write(res, out)
     ds.close()
 
@@ -138,7 +132,6 @@ def make_fields(traj, out, times, cell=None):
     dx = float(ds.attrs["dx"])
     h = float(ds.attrs["h"])
     cell = cell or max(dx, 0.01)
-    x0, x1 = float(ds.attrs["tank_xmin"]), float(ds.attrs["tank_xmax"])
     m0 = ds["kind"].values == 0
     fx = ds["x"].values[0][m0]
     fy = ds["y"].values[0][m0]
@@ -187,7 +180,6 @@ def make_fields(traj, out, times, cell=None):
         attrs=_attrs(ds, "Particle fields of an mfisph run interpolated to a grid")
         | {"grid_cell_m": cell, "interpolation": "Shepard-normalised SPH sum with the "
            "solver's kernel; cells with kernel sum < 0.5 are outside the fluid (NaN)"})
-    _ = (x0, x1)
     _write(res, out)
     ds.close()
 

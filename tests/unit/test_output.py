@@ -9,6 +9,8 @@ import xarray as xr
 from conftest import SCENES
 
 from mfisph import load_scene, run
+from mfisph.analysis import column_profile, frame_index
+from mfisph.geometry import build_particles
 from mfisph.output import open_trajectory, partial_path
 
 
@@ -60,3 +62,38 @@ def test_open_trajectory_rejects_foreign_files(tmp_path):
     xr.Dataset({"a": ("z", np.arange(3))}).to_netcdf(other)
     with pytest.raises(ValueError, match="not an mfisph trajectory"):
         open_trajectory(other)
+
+
+def test_a_time_with_no_frame_is_refused(tmp_path):
+    """`mfisph analyse fields --times 9.0` on a run that ends at 2.155 s used to fall back to
+    the last frame silently: a time with no frame within half an output interval is an error
+    naming the times the run holds."""
+    import subprocess
+    import sys
+
+    from conftest import ROOT
+
+    out = tmp_path / "le.nc"
+    run(load_scene(SCENES / "lock_exchange.yaml").with_run_options(dx=0.05, t_end=0.2), out,
+        progress=False)
+    ds = open_trajectory(out)
+    assert frame_index(ds, 0.1) == int(np.argmin(np.abs(ds["time"].values - 0.1)))
+    with pytest.raises(ValueError, match="no output frame at t = 9 s"):
+        frame_index(ds, 9.0)
+    proc = subprocess.run([sys.executable, "-m", "mfisph.cli", "analyse", "fields", str(out),
+                           "--out", str(tmp_path / "f.nc"), "--times", "9.0"], cwd=ROOT,
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 2
+    assert "no output frame at t = 9 s" in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1
+
+
+def test_free_surface_height_is_the_column_top_on_a_still_tank():
+    """One definition of the free surface (the column top: highest centre + dx/2): on the
+    starting lattice of the still tank it is the water depth, 0.2 m, in every bin."""
+    scene = load_scene(SCENES / "still_tank.yaml").with_run_options(dx=0.02)
+    ps = build_particles(scene, 0.02, 3)
+    fl = ps.kind == 0
+    edges = np.linspace(0.0, 0.5, 11)
+    top = column_profile(ps.x, ps.y, fl, edges, 0.02)
+    assert np.allclose(top, 0.2)

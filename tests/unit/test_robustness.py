@@ -91,6 +91,7 @@ def test_existing_result_is_never_overwritten(tmp_path):
     (["run", SCENE, "--set", "bogus=1", "--out", "x.nc"], "unknown numerical parameter"),
     (["run", SCENE, "--set", "ppe_rebuild_every=0", "--out", "x.nc"], "ppe_rebuild_every"),
     (["run", SCENE, "--set", "cfl=-1", "--out", "x.nc"], "cfl must be positive"),
+    (["run", SCENE, "--set", "wall_guard=ture", "--out", "x.nc"], "wall_guard: 'ture' is not a"),
     (["run", SCENE, "--out", "/proc/forbidden/x.nc"], "cannot"),
     (["analyse", "front", str(SCENES / "lock_exchange.yaml"), "--out", "f.nc"],
      "not a readable NetCDF"),
