@@ -31,6 +31,10 @@ def _add_run(sub):
                    help="wall seconds between checkpoints (default 5)")
     p.add_argument("--progress", choices=("auto", "on", "off"), default="auto")
     p.add_argument("--summary", help="also write the run figures as JSON here")
+    p.add_argument("--allow-divergence", metavar="STATUS.json",
+                   help="for sweeps that probe stability: a run that diverges exits 0 and is "
+                        "recorded in this JSON file (outcome, message, frames in the .partial); "
+                        "a finished run is recorded there too")
 
 
 _BOOLS = {"true": True, "yes": True, "1": True, "false": False, "no": False, "0": False}
@@ -64,7 +68,7 @@ def cmd_run(args):
     import dataclasses
 
     from .scene import load_scene, scene_from_dict  # noqa: F401
-    from .simulation import result_summary, run
+    from .simulation import RunFailed, result_summary, run
 
     scene = load_scene(args.scene).with_run_options(dx=args.dx, turbulence=args.turbulence,
                                                     t_end=args.t_end)
@@ -88,15 +92,35 @@ def cmd_run(args):
         check_numerics(num, "--set ")
         scene = dataclasses.replace(scene, numerics=num)
     progress = None if args.progress == "auto" else args.progress == "on"
-    res = run(scene, args.out, progress=progress, checkpoint_every=args.checkpoint_every,
-              resume=not args.no_resume, overwrite=args.overwrite)
+    try:
+        res = run(scene, args.out, progress=progress, checkpoint_every=args.checkpoint_every,
+                  resume=not args.no_resume, overwrite=args.overwrite)
+    except RunFailed as exc:
+        if not args.allow_divergence:
+            raise
+        _write_status(args.allow_divergence, {"outcome": "diverged", "message": str(exc),
+                                              "partial": str(exc.partial)})
+        print(f"mfisph: run diverged (recorded in {args.allow_divergence}): {exc}",
+              file=sys.stderr)
+        return 0
     summary = result_summary(res)
+    if args.allow_divergence:
+        _write_status(args.allow_divergence, {"outcome": "finished", **summary})
     print(f"wrote {res.path}: {res.n_fluid} fluid / {res.n_particles} particles, "
           f"{res.n_steps} steps in {res.wall_time_s:.1f} s "
           f"({res.particle_steps_per_s:.3g} particle-steps/s)", file=sys.stderr)
     if args.summary:
         Path(args.summary).write_text(json.dumps(summary, indent=1))
     return 0
+
+
+def _write_status(path, data):
+    """Write a small JSON record atomically (a killed job never leaves half a file)."""
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    tmp = p.with_name(p.name + ".tmp")
+    tmp.write_text(json.dumps(data, indent=1, default=str))
+    tmp.replace(p)
 
 
 def cmd_info(args):

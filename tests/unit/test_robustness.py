@@ -12,6 +12,8 @@ import numpy as np
 import pytest
 from conftest import ROOT, SCENES
 
+from mfisph.output import partial_path
+
 SCENE = str(SCENES / "lock_exchange.yaml")
 ARGS = ["--dx", "0.03", "--t-end", "1.2", "--progress", "off"]
 
@@ -104,3 +106,25 @@ def test_bad_input_gets_one_line_and_exit_2(args, needle, tmp_path):
     assert len(lines) == 1, res.stderr
     assert needle in lines[0]
     assert "Traceback" not in res.stderr
+
+
+def test_allow_divergence_records_the_outcome_and_exits_0(tmp_path):
+    """A sweep that probes stability records a diverged run explicitly (no `|| true` in the
+    rules): the status file says diverged, names the cause, and the frames stay in .partial."""
+    import json
+
+    status = tmp_path / "s.json"
+    out = tmp_path / "x.nc"
+    res = subprocess.run([sys.executable, "-m", "mfisph.cli", "run", SCENE, "--dx", "0.05",
+                          "--t-end", "0.3", "--set", "max_speed=1e-6", "--out", str(out),
+                          "--progress", "off", "--allow-divergence", str(status)],
+                         capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert res.returncode == 0, res.stderr
+    rec = json.loads(status.read_text())
+    assert rec["outcome"] == "diverged" and "max_speed" in rec["message"]
+    assert not out.exists() and partial_path(out).exists()
+    res = subprocess.run([sys.executable, "-m", "mfisph.cli", "run", SCENE, "--dx", "0.05",
+                          "--t-end", "0.3", "--set", "max_speed=1e-6", "--out", str(out),
+                          "--progress", "off", "--no-resume"],
+                         capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert res.returncode == 1 and "run failed" in res.stderr

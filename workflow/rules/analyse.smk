@@ -1,9 +1,6 @@
-def times_of(run):
-    scene = RUNS[run]["scene"]
-    return config["ramp_times"] if scene.startswith("ramp") else config["lock_times"]
-
-
 rule front:
+    conda:
+        "../envs/mfisph.yaml"
     input:
         lambda w: traj(w.run),
     output:
@@ -15,6 +12,8 @@ rule front:
 
 
 rule profiles:
+    conda:
+        "../envs/mfisph.yaml"
     input:
         lambda w: traj(w.run),
     output:
@@ -28,6 +27,8 @@ rule profiles:
 
 
 rule fields:
+    conda:
+        "../envs/mfisph.yaml"
     input:
         lambda w: traj(w.run),
     output:
@@ -41,6 +42,8 @@ rule fields:
 
 
 rule energy:
+    conda:
+        "../envs/mfisph.yaml"
     input:
         lambda w: traj(w.run),
     output:

@@ -1,35 +1,11 @@
 # Run time against error (issue 4): `snakemake -j2 benchmark`.
-BENCH = config.get("benchmark", {})
-from mfisph.defaults import Numerics
-
-DEFAULT_CFL, DEFAULT_TOL = Numerics().cfl, Numerics().ppe_rtol
-MAIN_LE = {RUNS[r]["dx"]: r for r in RUNS
-           if RUNS[r]["scene"] == "lock_exchange" and RUNS[r]["turbulence"] == "on"}
-
-
-def bench_variants():
-    v = [(dx, DEFAULT_CFL, DEFAULT_TOL) for dx in BENCH.get("extra_dx", [])]
-    for dx in BENCH.get("knob_dx", []):
-        v += [(dx, c, DEFAULT_TOL) for c in BENCH.get("cfl", [])]
-        v += [(dx, DEFAULT_CFL, tol) for tol in BENCH.get("ppe_rtol", [])]
-    return v
-
-
-def bench_files():
-    files = [traj(r) for r in MAIN_LE.values()]
-    files += [f"{RES}/bench/runs/le_dx{dx}_cfl{c}_tol{t}.done" for dx, c, t in bench_variants()]
-    return files
-
-
-def bench_paths(files):
-    return " ".join(f.replace(".done", ".nc") for f in files)
-
-
 rule bench_run:
+    conda:
+        "../envs/mfisph.yaml"
     input:
         scene="config/scenes/lock_exchange.yaml",
     output:
-        touch(f"{RES}/bench/runs/le_dx{{dx}}_cfl{{cfl}}_tol{{tol}}.done"),
+        f"{RES}/bench/runs/le_dx{{dx}}_cfl{{cfl}}_tol{{tol}}.status.json",
     log:
         f"{RES}/logs/bench/le_dx{{dx}}_cfl{{cfl}}_tol{{tol}}.log",
     params:
@@ -43,13 +19,16 @@ rule bench_run:
         "NUMBA_NUM_THREADS={threads} mfisph run {input.scene} --dx {wildcards.dx} "
         "--turbulence on {params.t_end} --set cfl={wildcards.cfl} "
         "--set ppe_rtol={wildcards.tol} --out {params.out} --overwrite --no-resume "
-        "--progress on 2> {log} || true"
+        "--progress on --allow-divergence {output} 2> {log}"
 
 
 rule benchmark:
     """Run time against error: table, Pareto plot, observed order; plus skip savings."""
+    conda:
+        "../envs/mfisph.yaml"
     input:
         runs=bench_files(),
+        reference=traj(MAIN_LE[min(MAIN_LE)]),
         skip=f"{RES}/benchmark/skip_savings.csv",
         scaling=expand(f"{RES}/benchmark/scaling_{{t}}thread.csv", t=[1, 2]),
     output:
@@ -61,15 +40,16 @@ rule benchmark:
         f"{RES}/logs/benchmark.log",
     params:
         runs=lambda w, input: bench_paths(input.runs),
-        reference=traj(MAIN_LE[min(MAIN_LE)]),
         times=" ".join(map(str, config["lock_times"])),
     shell:
-        "mfisph bench {params.runs} --reference {params.reference} --times {params.times} "
+        "mfisph bench {params.runs} --reference {input.reference} --times {params.times} "
         "--table {output.table} --plot {output.plot} --summary {output.summary} 2> {log}"
 
 
 rule skip_savings:
     """What skipping unneeded terms saves per step (median of 3 runs each)."""
+    conda:
+        "../envs/mfisph.yaml"
     input:
         expand("config/scenes/{s}.yaml", s=["lock_exchange", "still_tank", "stratified_rest"]),
     output:
@@ -83,6 +63,8 @@ rule skip_savings:
 
 rule scaling:
     """Per-step cost against particle count (medians of 3 blocks of steps), per thread count."""
+    conda:
+        "../envs/mfisph.yaml"
     input:
         scene="config/scenes/lock_exchange.yaml",
     output:

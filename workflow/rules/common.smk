@@ -1,16 +1,10 @@
 import math
 
-
-def run_cfg(wildcards):
-    return RUNS[wildcards.run]
+from mfisph.defaults import Numerics
 
 
 def traj(run):
     return f"{RES}/runs/{run}.nc"
-
-
-def run_threads(run):
-    return 1
 
 
 def run_minutes(run):
@@ -26,3 +20,70 @@ def figures_all():
              "fig4_eddy_viscosity", "fig5_no_turbulence", "fig6_ramp_setup",
              "fig7_ramp_snapshots", "fig8_ramp_velocity", "front_position", "energy_budget"]
     return [f"{RES}/figures/{n}.png" for n in names] + [f"{RES}/figures/lock_exchange.gif"]
+
+
+def scene_of(wildcards):
+    return f"config/scenes/{RUNS[wildcards.run]['scene']}.yaml"
+
+
+def times_of(run):
+    scene = RUNS[run]["scene"]
+    return config["ramp_times"] if scene.startswith("ramp") else config["lock_times"]
+
+
+# -- benchmark (run time against error)
+BENCH = config.get("benchmark", {})
+DEFAULT_CFL, DEFAULT_TOL = Numerics().cfl, Numerics().ppe_rtol
+MAIN_LE = {RUNS[r]["dx"]: r for r in RUNS
+           if RUNS[r]["scene"] == "lock_exchange" and RUNS[r]["turbulence"] == "on"}
+
+
+def bench_variants():
+    v = [(dx, DEFAULT_CFL, DEFAULT_TOL) for dx in BENCH.get("extra_dx", [])]
+    for dx in BENCH.get("knob_dx", []):
+        v += [(dx, c, DEFAULT_TOL) for c in BENCH.get("cfl", [])]
+        v += [(dx, DEFAULT_CFL, tol) for tol in BENCH.get("ppe_rtol", [])]
+    return v
+
+
+def bench_files():
+    files = [traj(r) for r in MAIN_LE.values()]
+    files += [f"{RES}/bench/runs/le_dx{dx}_cfl{c}_tol{t}.status.json"
+              for dx, c, t in bench_variants()]
+    return files
+
+
+def bench_paths(files):
+    return " ".join(f.replace(".status.json", ".nc") for f in files)
+
+
+# -- stability envelope
+STRESS = config.get("stress", {})
+
+
+def stress_cases():
+    cases = {}
+    for dx in STRESS.get("cfl_dx", []):
+        for c in STRESS.get("cfl", []):
+            cases[f"cfl_dx{dx}_c{c}"] = ("lock_exchange", dx, f"--set cfl={c}",
+                                         STRESS.get("t_end", 1.0))
+    for rho in STRESS.get("heavy_density", []):
+        cases[f"ratio_{rho}"] = ("lock_exchange", STRESS.get("dx", 0.02),
+                                 f"--density heavy={rho}", STRESS.get("t_end", 1.0))
+    for j in STRESS.get("jitter", []):
+        cases[f"jitter_{j}"] = ("lock_exchange", STRESS.get("dx", 0.02),
+                                f"--set initial_jitter={j}", STRESS.get("t_end", 1.0))
+    if STRESS.get("long_t_end"):
+        cases["long_lock"] = ("lock_exchange", STRESS.get("dx", 0.02), "",
+                              STRESS["long_t_end"])
+        cases["long_stratified"] = ("stratified_rest", STRESS.get("dx", 0.02), "",
+                                    STRESS["long_t_end"])
+    return cases
+
+
+CASES = stress_cases()
+
+# -- validation across density ratio and lock length
+VAL = config.get("validate", {})
+VAL_CASES = {f"{scene}_rho{rho:g}": (scene, rho)
+             for scene in VAL.get("scenes", []) for rho in VAL.get("heavy_density", [])}

@@ -5,6 +5,8 @@ RT = config["ramp_times"]
 
 
 rule fig1:
+    conda:
+        "../envs/mfisph.yaml"
     input:
         expand(f"{RES}/profiles/{{run}}.nc", run=FIG["resolutions"]),
     output:
@@ -19,6 +21,8 @@ rule fig1:
 
 
 rule fig2:
+    conda:
+        "../envs/mfisph.yaml"
     input:
         expand(f"{RES}/fields/{{run}}.nc", run=FIG["resolutions"]),
     output:
@@ -33,6 +37,8 @@ rule fig2:
 
 
 rule fig3:
+    conda:
+        "../envs/mfisph.yaml"
     input:
         fields=f"{RES}/fields/{FIG['reference']}.nc",
         prof=f"{RES}/profiles/{FIG['reference']}.nc",
@@ -47,6 +53,8 @@ rule fig3:
 
 
 rule fig4:
+    conda:
+        "../envs/mfisph.yaml"
     input:
         fields=f"{RES}/fields/{FIG['reference']}.nc",
         prof=f"{RES}/profiles/{FIG['reference']}.nc",
@@ -62,6 +70,8 @@ rule fig4:
 
 
 rule fig5:
+    conda:
+        "../envs/mfisph.yaml"
     input:
         off=traj(FIG["no_turbulence"]),
         prof=f"{RES}/profiles/{FIG['reference']}.nc",
@@ -77,6 +87,8 @@ rule fig5:
 
 
 rule fig6:
+    conda:
+        "../envs/mfisph.yaml"
     input:
         traj(FIG["ramp"]),
     output:
@@ -88,6 +100,8 @@ rule fig6:
 
 
 rule fig7:
+    conda:
+        "../envs/mfisph.yaml"
     input:
         traj(FIG["ramp"]),
     output:
@@ -101,6 +115,8 @@ rule fig7:
 
 
 rule fig8:
+    conda:
+        "../envs/mfisph.yaml"
     input:
         f"{RES}/fields/{FIG['ramp']}.nc",
     output:
@@ -114,6 +130,8 @@ rule fig8:
 
 
 rule front_figure:
+    conda:
+        "../envs/mfisph.yaml"
     input:
         expand(f"{RES}/front/{{run}}.nc",
                run=[r for r in RUNS if RUNS[r]["scene"] == "lock_exchange"]),
@@ -127,6 +145,8 @@ rule front_figure:
 
 
 rule energy_figure:
+    conda:
+        "../envs/mfisph.yaml"
     input:
         expand(f"{RES}/energy/{{run}}.nc", run=FIG["resolutions"]),
     output:
@@ -139,6 +159,8 @@ rule energy_figure:
 
 
 rule animation:
+    conda:
+        "../envs/mfisph.yaml"
     input:
         traj(FIG["reference"]),
     output:

@@ -1,13 +1,11 @@
-def scene_of(wildcards):
-    return f"config/scenes/{RUNS[wildcards.run]['scene']}.yaml"
-
-
 rule simulate:
     """One solver run (scene x dx x turbulence) -> CF trajectory NetCDF.
 
     A killed job leaves <out>.partial and a checkpoint; rerunning `snakemake` (which marks the
     output incomplete and reschedules it) resumes from the checkpoint.
     """
+    conda:
+        "../envs/mfisph.yaml"
     input:
         scene=scene_of,
     output:

@@ -1,36 +1,13 @@
-# Stability envelope (issue 4): `snakemake -j2 stress`. A diverging run is a result here, not
-# a pipeline failure: each job records whatever it reached and a marker file.
-STRESS = config.get("stress", {})
-
-
-def stress_cases():
-    cases = {}
-    for dx in STRESS.get("cfl_dx", []):
-        for c in STRESS.get("cfl", []):
-            cases[f"cfl_dx{dx}_c{c}"] = ("lock_exchange", dx, f"--set cfl={c}",
-                                         STRESS.get("t_end", 1.0))
-    for rho in STRESS.get("heavy_density", []):
-        cases[f"ratio_{rho}"] = ("lock_exchange", STRESS.get("dx", 0.02),
-                                 f"--density heavy={rho}", STRESS.get("t_end", 1.0))
-    for j in STRESS.get("jitter", []):
-        cases[f"jitter_{j}"] = ("lock_exchange", STRESS.get("dx", 0.02),
-                                f"--set initial_jitter={j}", STRESS.get("t_end", 1.0))
-    if STRESS.get("long_t_end"):
-        cases["long_lock"] = ("lock_exchange", STRESS.get("dx", 0.02), "",
-                              STRESS["long_t_end"])
-        cases["long_stratified"] = ("stratified_rest", STRESS.get("dx", 0.02), "",
-                                    STRESS["long_t_end"])
-    return cases
-
-
-CASES = stress_cases()
-
-
+# Stability envelope: `snakemake -j2 stress`. A diverging run is a result here, not a
+# pipeline failure: `mfisph run --allow-divergence` records the outcome in a status file and
+# keeps whatever the run reached in its .partial.
 rule stress_run:
+    conda:
+        "../envs/mfisph.yaml"
     input:
         scene=lambda w: f"config/scenes/{CASES[w.case][0]}.yaml",
     output:
-        touch(f"{RES}/stress/{{case}}.done"),
+        f"{RES}/stress/{{case}}.status.json",
     log:
         f"{RES}/logs/stress/{{case}}.log",
     params:
@@ -42,12 +19,14 @@ rule stress_run:
     shell:
         "NUMBA_NUM_THREADS={threads} mfisph run {input.scene} --dx {params.dx} "
         "--t-end {params.t_end} {params.extra} --out {params.out} --overwrite --no-resume "
-        "--progress on 2> {log} || true"
+        "--progress on --allow-divergence {output} 2> {log}"
 
 
 rule stress:
+    conda:
+        "../envs/mfisph.yaml"
     input:
-        expand(f"{RES}/stress/{{case}}.done", case=CASES),
+        expand(f"{RES}/stress/{{case}}.status.json", case=CASES),
     output:
         table=f"{RES}/stress/stability.csv",
         plot=report(f"{RES}/stress/stability_map.png", caption="../report/stability.rst",

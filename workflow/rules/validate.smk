@@ -2,12 +2,9 @@
 # number of full-depth lock releases against the two-layer theory, sweeping the heavy density
 # and the lock length (config `validate:`). Every run must finish: a diverging run fails the
 # target, as it should.
-VAL = config.get("validate", {})
-VAL_CASES = {f"{scene}_rho{rho:g}": (scene, rho)
-             for scene in VAL.get("scenes", []) for rho in VAL.get("heavy_density", [])}
-
-
 rule validate_run:
+    conda:
+        "../envs/mfisph.yaml"
     input:
         scene=lambda w: f"config/scenes/{VAL_CASES[w.case][0]}.yaml",
     output:
@@ -26,6 +23,8 @@ rule validate_run:
 
 
 rule validate:
+    conda:
+        "../envs/mfisph.yaml"
     input:
         expand(f"{RES}/validate/{{case}}.nc", case=VAL_CASES),
     output:
