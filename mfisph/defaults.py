@@ -27,7 +27,9 @@ class Numerics:
         Smoothing length h in units of the particle spacing; the support radius is 2h.
         Default 1.3 (20 neighbours on the starting lattice).
     cfl : float
-        Advective time-step factor: dt <= cfl * h / max|u|. Default 0.1: 0.2 let the
+        Advective time-step factor: dt <= cfl * h / max|u|, the maximum over the fluid
+        particles that had a fluid neighbour at the last step (a ballistic spray particle
+        does not set the step). Default 0.1: 0.2 let the
         dx = 0.01 lock exchange diverge at t = 0.48 s.
     visc_factor : float
         Viscous limit dt <= visc_factor * h^2 / max(nu + nu_t). Default 0.125.

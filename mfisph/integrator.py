@@ -125,7 +125,12 @@ class Model:
         """dt from the advective, viscous and body-force limits; returns (dt, binding limit)."""
         ps, num, h = self.particles, self.numerics, self.h
         nf = ps.nfluid
-        umax = float(np.sqrt((ps.u[:nf] ** 2 + ps.v[:nf] ** 2).max())) if nf else 0.0
+        speed2 = ps.u[:nf] ** 2 + ps.v[:nf] ** 2
+        if self._ballistic is not None and self._ballistic.any() and not self._ballistic.all():
+            # a particle with no fluid neighbour flies ballistically: it cannot make the
+            # pressure solve unstable, so it does not set the step for all (spray)
+            speed2 = speed2[~self._ballistic]
+        umax = float(np.sqrt(speed2.max())) if nf else 0.0
         nu_max = float(ps.nu[:nf].max()) if nf else 0.0
         if self._nu_t is not None and len(self._nu_t):
             nu_max += float(self._nu_t.max())
@@ -146,6 +151,7 @@ class Model:
         return dt, name
 
     _nu_t = None
+    _ballistic = None  # fluid particles with no fluid neighbour at the last step
     _n_int = None
 
     @property
@@ -205,6 +211,7 @@ class Model:
         ps.rho[nf:] = mixed[nf:]  # wall density = the adjacent fluid's (Shepard average)
         if self.detect_surface:
             n_fl, n_so = fluid_solid_density(*nb, geom[2], w0, is_fluid)
+            self._ballistic = n_fl[:nf] <= w0 * (1.0 + 1e-12)
             fill = n_fl / np.maximum(self.n0 - n_so, 1e-3 * self.n0)
             surface = fill < num.free_surface_threshold
             surface[ps.kind == KIND_DUMMY] = False

@@ -118,8 +118,11 @@ def _save_checkpoint(path, model, t, step, frame, next_out, fingerprint, wall):
     nu_t = model._nu_t if model._nu_t is not None else np.zeros(0)
     n_int = model._n_int if model._n_int is not None else np.zeros(0)
     guess = model.solver.guess if model.solver.guess is not None else np.zeros(0)
+    ballistic = (model._ballistic if model._ballistic is not None
+                 else np.zeros(0, dtype=bool))
     with open(tmp, "wb") as fh:
         np.savez(fh, x=ps.x, y=ps.y, u=ps.u, v=ps.v, p=ps.p, rho=ps.rho, nu_t=nu_t,
+                 ballistic=ballistic,
                  n_int=n_int, ppe_guess=guess, wall_corrections=model.wall_corrections,
                  ppe_iterations=model.solver.total_iterations,
                  ppe_rebuilds=model.solver.rebuilds,
@@ -204,6 +207,8 @@ def run(scene, out, *, progress=None, checkpoint_every=5.0, resume=True,
             model._nu_t = state["nu_t"].copy()
         if state["n_int"].size:
             model._n_int = state["n_int"].copy()
+        if state["ballistic"].size:
+            model._ballistic = state["ballistic"].copy()
         if state["ppe_guess"].size:
             model.solver.guess = state["ppe_guess"].copy()
         model.wall_corrections = int(state["wall_corrections"])
