@@ -155,8 +155,21 @@ class Numerics:
         return dataclasses.replace(self, **changes)
 
     def as_attrs(self, prefix: str = "numerics_") -> dict:
-        """The resolved parameters as flat NetCDF global attributes."""
-        return {prefix + f.name: getattr(self, f.name) for f in fields(self)}
+        """The resolved parameters as flat NetCDF global attributes -- only those that act:
+        a setting with no effect in this configuration is left out rather than claimed."""
+        return {prefix + f.name: getattr(self, f.name) for f in fields(self)
+                if f.name not in self.inactive()}
+
+    def inactive(self) -> set:
+        """Names of the settings that have no effect under the others."""
+        off = set()
+        if self.ppe_source != "density":
+            off.add("compression_only")
+        else:
+            off.add("density_reinit")
+        if self.ppe_solver != "amg":
+            off.update({"ppe_rebuild_every", "ppe_rtol", "ppe_maxiter"})
+        return off
 
 
 CHOICES = {

@@ -26,6 +26,7 @@ from .neighbours import find_neighbours
 from .operators import (
     fluid_solid_density,
     number_density,
+    number_density_gradient,
     pair_geometry,
     pressure_acceleration,
     shepard_fluid_density,
@@ -329,6 +330,12 @@ class Model:
         coef = self.numerics.shifting * self.h * umax * dt
         sx, sy = shifting_displacement(*nb, *geom[:2], geom[3], ps.vol, nf, surface,
                                        near_surface(*nb, surface), coef)
+        if self._n_int is not None:
+            # the integrated density moves with the particle: n(r + dr) = n + dr . grad n,
+            # with grad n_a = sum_b grad_a W_ab (shifting relocates particles; without this
+            # their density reads as compressed or expanded and the PPE inflates the fluid)
+            gnx, gny = number_density_gradient(*nb, geom[0], geom[1], geom[3], nf)
+            self._n_int[:nf] += sx * gnx + sy * gny
         ps.x[:nf] += sx
         ps.y[:nf] += sy
 

@@ -278,3 +278,19 @@ def shifting_displacement(offsets, nbr, rx, ry, dwr, vol, nfluid, surface, near_
         dxs[a] = sx
         dys[a] = sy
     return dxs, dys
+
+
+@njit(cache=True, parallel=True)
+def number_density_gradient(offsets, nbr, rx, ry, dwr, nfluid):
+    """grad n_a = sum_b grad_a W_ab, 1/m^3, for the first ``nfluid`` particles."""
+    gx = np.zeros(nfluid)
+    gy = np.zeros(nfluid)
+    for a in prange(nfluid):
+        sx = 0.0
+        sy = 0.0
+        for k in range(offsets[a], offsets[a + 1]):
+            sx += dwr[k] * rx[k]
+            sy += dwr[k] * ry[k]
+        gx[a] = sx
+        gy[a] = sy
+    return gx, gy

@@ -97,3 +97,16 @@ def test_free_surface_height_is_the_column_top_on_a_still_tank():
     edges = np.linspace(0.0, 0.5, 11)
     top = column_profile(ps.x, ps.y, fl, edges, 0.02)
     assert np.allclose(top, 0.2)
+
+
+def test_attributes_never_claim_a_setting_that_has_no_effect(short_run):
+    """`compression_only` acts only with the summed-density source: with the default
+    continuity source it is not written, while every setting that acts is."""
+    from mfisph.defaults import Numerics
+
+    ds = xr.open_dataset(short_run, decode_times=False)
+    num = Numerics()
+    assert num.ppe_source == "continuity"
+    assert "numerics_compression_only" not in ds.attrs
+    assert "numerics_density_reinit" in ds.attrs and "numerics_cfl" in ds.attrs
+    assert "numerics_compression_only" in num.replace(ppe_source="density").as_attrs()
