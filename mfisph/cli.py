@@ -141,6 +141,10 @@ def build_parser():
     p.add_argument("--debug", action="store_true", help="show tracebacks")
     sub = p.add_subparsers(dest="command", required=True)
     _add_run(sub)
+    pd = sub.add_parser("scene-doc", help="print the scene file format (Markdown)")
+    pd.set_defaults(handler=lambda args: print(__import__("mfisph.scene_doc",
+                                                          fromlist=["markdown"]).markdown(),
+                                               end="") or 0)
     pi = sub.add_parser("info", help="particle counts of a scene at a given dx")
     pi.add_argument("scene")
     pi.add_argument("--dx", type=float)
