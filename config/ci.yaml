@@ -1,14 +1,12 @@
 # Same DAG as config/config.yaml at reduced resolution and length, for CI (a few minutes on
 # 2 cores). Results go to their own folder so they never mix with the paper-resolution ones.
 results: results/ci
-lock_times: [0.4, 0.6]
-ramp_times: [0.3, 0.4]
 runs:
-  - {name: le_dx0.04_on,  scene: lock_exchange,    dx: 0.04, turbulence: "on",  t_end: 0.6}
-  - {name: le_dx0.03_on,  scene: lock_exchange,    dx: 0.03, turbulence: "on",  t_end: 0.6}
-  - {name: le_dx0.02_on,  scene: lock_exchange,    dx: 0.02, turbulence: "on",  t_end: 0.6}
-  - {name: le_dx0.02_off, scene: lock_exchange,    dx: 0.02, turbulence: "off", t_end: 0.6}
-  - {name: ramp_dx0.04_on, scene: ramp_three_fluid, dx: 0.04, turbulence: "on", t_end: 0.4}
+  - {name: le_dx0.04_on,  scene: lock_exchange,    dx: 0.04, turbulence: "on",  t_end: 0.6, times: [0.4, 0.6]}
+  - {name: le_dx0.03_on,  scene: lock_exchange,    dx: 0.03, turbulence: "on",  t_end: 0.6, times: [0.4, 0.6]}
+  - {name: le_dx0.02_on,  scene: lock_exchange,    dx: 0.02, turbulence: "on",  t_end: 0.6, times: [0.4, 0.6]}
+  - {name: le_dx0.02_off, scene: lock_exchange,    dx: 0.02, turbulence: "off", t_end: 0.6, times: [0.4, 0.6]}
+  - {name: ramp_dx0.04_on, scene: ramp_three_fluid, dx: 0.04, turbulence: "on", t_end: 0.4, times: [0.3, 0.4]}
 figures:
   resolutions: [le_dx0.04_on, le_dx0.03_on, le_dx0.02_on]
   reference: le_dx0.02_on

@@ -2,8 +2,8 @@
 # `snakemake -j2` makes everything; `snakemake -j2 --configfile config/ci.yaml` the same DAG
 # at reduced resolution.
 results: results
-lock_times: [1.08, 2.155]        # the paper's snapshots (Figs 1-5)
-ramp_times: [3.0, 3.4]           # Figs 7-8
+# Snapshot times (Figs 1-5 at 1.08 and 2.155 s, Figs 7-8 at 3.0 and 3.4 s) come from each
+# scene file's time.snapshots; a run row may set its own `times:`.
 runs:
   - {name: le_dx0.02_on,  scene: lock_exchange,    dx: 0.02,  turbulence: "on"}
   - {name: le_dx0.01_on,  scene: lock_exchange,    dx: 0.01,  turbulence: "on"}

@@ -131,7 +131,8 @@ def add_commands(sub):
     pb = sub.add_parser("bench", help="table and Pareto plot of run time against error")
     pb.add_argument("runs", nargs="+")
     pb.add_argument("--reference", required=True, help="the finest run")
-    pb.add_argument("--times", type=float, nargs="+", default=[1.08, 2.155])
+    pb.add_argument("--times", type=float, nargs="+", required=True,
+                    help="times at which fronts and profiles are compared, s")
     pb.add_argument("--table", required=True)
     pb.add_argument("--plot", required=True)
     pb.add_argument("--summary", required=True)
@@ -140,7 +141,8 @@ def add_commands(sub):
     pa.add_argument("what", choices=("front", "profiles", "fields", "energy"))
     pa.add_argument("traj", help="trajectory NetCDF written by mfisph run")
     pa.add_argument("--out", required=True)
-    pa.add_argument("--times", type=float, nargs="+", default=[1.08, 2.155])
+    pa.add_argument("--times", type=float, nargs="+",
+                    help="snapshot times, s (default: the run's scene snapshots)")
     pa.add_argument("--cell", type=float, help="grid cell for fields, m (default max(dx, 0.01))")
     pa.set_defaults(handler=_analyse)
     pf = sub.add_parser("figure", help="draw one figure (PNG + PDF)")

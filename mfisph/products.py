@@ -69,6 +69,12 @@ def _write(ds: xr.Dataset, out):
 
 
 def _frames(ds, times):
+    """Frames at ``times`` (s); None: the run's scene snapshots (``snapshots`` attribute)."""
+    if times is None:
+        times = np.atleast_1d(ds.attrs.get("snapshots", [])).astype(float) \
+            if not isinstance(ds.attrs.get("snapshots", ""), str) else []
+        if len(times) == 0:
+            raise ValueError("the run's scene names no snapshot times; pass --times")
     return [frame_index(ds, s) for s in times]
 
 
@@ -93,7 +99,7 @@ def make_front(traj, out, heavy=0):
     ds.close()
 
 
-def make_profiles(traj, out, times, heavy=0, bins=None):
+def make_profiles(traj, out, times=None, heavy=0, bins=None):
     """Heavy-fluid thickness (interface height) and free-surface height along x."""
     ds = open_trajectory(traj)
     dx = float(ds.attrs["dx"])
@@ -126,7 +132,7 @@ def make_profiles(traj, out, times, heavy=0, bins=None):
     ds.close()
 
 
-def make_fields(traj, out, times, cell=None):
+def make_fields(traj, out, times=None, cell=None):
     """u, v, speed, p/(rho_w g) and nu_T/nu on a regular grid by SPH interpolation."""
     ds = open_trajectory(traj)
     dx = float(ds.attrs["dx"])

@@ -40,7 +40,7 @@ rule benchmark:
         f"{RES}/logs/benchmark.log",
     params:
         runs=lambda w, input: bench_paths(input.runs),
-        times=" ".join(map(str, config["lock_times"])),
+        times=" ".join(map(str, times_of(MAIN_LE[min(MAIN_LE)]))),
     shell:
         "mfisph bench {params.runs} --reference {input.reference} --times {params.times} "
         "--table {output.table} --plot {output.plot} --summary {output.summary} 2> {log}"

@@ -27,8 +27,14 @@ def scene_of(wildcards):
 
 
 def times_of(run):
-    scene = RUNS[run]["scene"]
-    return config["ramp_times"] if scene.startswith("ramp") else config["lock_times"]
+    """Snapshot times of a run: its config row's ``times``, else its scene file's
+    ``time.snapshots`` -- the one place each fact lives."""
+    import yaml
+
+    if "times" in RUNS[run]:
+        return RUNS[run]["times"]
+    with open(f"config/scenes/{RUNS[run]['scene']}.yaml") as fh:
+        return yaml.safe_load(fh)["time"]["snapshots"]
 
 
 # -- benchmark (run time against error)

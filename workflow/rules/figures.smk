@@ -1,7 +1,7 @@
 F = f"{RES}/figures"
 LOGF = f"{RES}/logs/figures"
-LT = config["lock_times"]
-RT = config["ramp_times"]
+LT = times_of(FIG["reference"])
+RT = times_of(FIG["ramp"])
 
 
 rule fig1:

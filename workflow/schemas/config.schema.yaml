@@ -1,12 +1,10 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
 description: mfisph pipeline configuration
 type: object
-required: [results, runs, figures, lock_times, ramp_times]
+required: [results, runs, figures]
 additionalProperties: false
 properties:
   results: {type: string, minLength: 1}
-  lock_times: {type: array, minItems: 1, items: {type: number, exclusiveMinimum: 0}}
-  ramp_times: {type: array, minItems: 1, items: {type: number, exclusiveMinimum: 0}}
   runs:
     type: array
     minItems: 1
@@ -20,6 +18,7 @@ properties:
         dx: {type: number, exclusiveMinimum: 0, maximum: 0.1}
         turbulence: {enum: ["on", "off"]}
         t_end: {type: number, exclusiveMinimum: 0}
+        times: {type: array, minItems: 1, items: {type: number, exclusiveMinimum: 0}}
   benchmark:
     type: object
     additionalProperties: false
