@@ -122,13 +122,15 @@ class TrajectoryWriter:
                 var.standard_name = std
             var.long_name = long
             var.units = units
-            var.coordinates = "time particle"
+            # x and y are the positions of the other variables: auxiliary coordinates, so
+            # xarray and cf_xarray attach them
+            var.coordinates = "time particle" if name in ("x", "y") else "time particle x y"
         fg = ds.createVariable("flags", "i1", ("time", "particle"), zlib=True, complevel=1,
                                chunksizes=(1, n), fill_value=False)
         fg.long_name = "free-surface (paper 4.2) and interface (paper 4.3) particles"
         fg.flag_masks = np.array([1, 2], dtype=np.int8)
         fg.flag_meanings = FLAG_MEANINGS
-        fg.coordinates = "time particle"
+        fg.coordinates = "time particle x y"
         now = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
         base = {
             "Conventions": "CF-1.11",

@@ -55,6 +55,21 @@ def _time_coord(t):
                                "long_name": "simulated time since release"})
 
 
+def _identify(res: xr.Dataset, src: xr.Dataset, traj) -> xr.Dataset:
+    """Scalar coordinates that say which run a product comes from -- ``run`` (the
+    trajectory's name), ``dx``, ``turbulence`` -- so that products of many runs combine:
+    ``xr.open_mfdataset(files, combine="nested", concat_dim="run")``."""
+    turb = "on" if src.attrs.get("turbulence_model", "none") != "none" else "off"
+    res = res.assign_coords(
+        run=xr.DataArray(Path(traj).name.removesuffix(".nc"),
+                         attrs={"long_name": "run (trajectory file name)"}),
+        dx=xr.DataArray(float(src.attrs["dx"]),
+                        attrs={"long_name": "particle spacing", "units": "m"}),
+        turbulence=xr.DataArray(turb, attrs={"long_name": "SPS turbulence closure on/off"}))
+    res.attrs["run_fingerprint"] = src.attrs.get("run_fingerprint", "")
+    return res
+
+
 def _write(ds: xr.Dataset, out):
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -92,9 +107,8 @@ def make_front(traj, out, heavy=0):
             "head_speed_m_s": head_speed(ds, heavy),
             "theory_head_speed_m_s": theory_head_speed(ds, heavy),
             "head_speed_window_s": "0.3 - 1.0 (least squares)"})
-    res["run"] = xr.DataArray(np.array(0, dtype=np.int32),
-                              attrs={"cf_role": "timeseries_id", "long_name": "run"})
-    res["front_x"].attrs["coordinates"] = "run"
+    res = _identify(res, ds, traj)
+    res["run"].attrs["cf_role"] = "timeseries_id"
     _write(res, out)
     ds.close()
 
@@ -128,7 +142,7 @@ def make_profiles(traj, out, times=None, heavy=0, bins=None):
                 "x": ("x", xc, {"standard_name": "projection_x_coordinate", "units": "m",
                                 "axis": "X", "long_name": "x"})},
         attrs=_attrs(ds, "Interface and free-surface profiles of an mfisph run"))
-    _write(res, out)
+    _write(_identify(res, ds, traj), out)
     ds.close()
 
 
@@ -186,7 +200,7 @@ def make_fields(traj, out, times=None, cell=None):
         attrs=_attrs(ds, "Particle fields of an mfisph run interpolated to a grid")
         | {"grid_cell_m": cell, "interpolation": "Shepard-normalised SPH sum with the "
            "solver's kernel; cells with kernel sum < 0.5 are outside the fluid (NaN)"})
-    _write(res, out)
+    _write(_identify(res, ds, traj), out)
     ds.close()
 
 
@@ -204,5 +218,5 @@ def make_energy(traj, out):
                                               "units": "J m-1"})},
         coords={"time": _time_coord(ds["time"].values)},
         attrs=_attrs(ds, "Energy budget of an mfisph run"))
-    _write(res, out)
+    _write(_identify(res, ds, traj), out)
     ds.close()

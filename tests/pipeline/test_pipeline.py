@@ -94,3 +94,19 @@ def test_bad_config_value_names_the_key(tmp_path):
                           capture_output=True, text=True, timeout=600)
     assert proc.returncode != 0
     assert "turbulence" in proc.stderr + proc.stdout
+
+
+def test_products_of_all_runs_combine_and_positions_are_coordinates(pipeline):
+    """Each product names its run, dx and turbulence as coordinates, so the front files of
+    every run open as one dataset along `run`; in a trajectory x and y are coordinates."""
+    import xarray as xr
+
+    files = sorted((pipeline / "front").glob("le_*.nc"))
+    ds = xr.open_mfdataset(files, combine="nested", concat_dim="run", decode_times=False)
+    assert ds.sizes["run"] == len(files)
+    assert sorted(ds["run"].values) == sorted(f.name[:-3] for f in files)
+    assert set(ds["turbulence"].values) == {"on", "off"}
+    assert ds["dx"].sel(run="le_dx0.04_on") == 0.04
+    assert ds["front_x"].dims == ("run", "time")
+    traj = xr.open_dataset(pipeline / "runs" / "le_dx0.04_on.nc", decode_times=False)
+    assert "x" in traj.coords and "y" in traj.coords and "x" in traj["u"].coords
