@@ -6,9 +6,10 @@ datasets; the pipeline's analysis rules call them through ``mfisph analyse ...``
 from __future__ import annotations
 
 import numpy as np
+from numba import njit, prange
 
 from .defaults import NU_WATER
-from .kernels import KERNELS
+from .kernels import KERNELS, kernel_w
 
 HEAD_WINDOW = (0.3, 1.0)
 """Fit window of the dense front's head speed, s: after the release's acceleration (a few
@@ -134,40 +135,41 @@ def fluid_volumes(ds):
     return out
 
 
+@njit(cache=True, parallel=True)
+def _kernel_values(r, h, code):
+    out = np.empty(r.shape[0])
+    for i in prange(r.shape[0]):
+        out[i] = kernel_w(r[i], h, code)
+    return out
+
+
 def grid_fields(x, y, values: dict, vol, h, xe, ye, kernel="wendland_c2", min_shepard=0.5):
     """SPH interpolation of particle fields onto cell centres of the grid ``xe`` x ``ye``.
 
     f(x_g) = sum_b V_b f_b W(x_g - x_b) / sum_b V_b W(x_g - x_b) (Shepard-normalised, same
     kernel as the solver); cells whose kernel sum sum_b V_b W < ``min_shepard`` are outside
-    the fluid and masked (NaN). Returns (xc, yc, {name: 2-D array [y, x]}).
+    the fluid and masked (NaN). The weights form one sparse matrix (grid cells x particles,
+    from a k-d tree's pairs within 2h), so every field is one sparse product. Returns
+    (xc, yc, {name: 2-D array [y, x]}).
     """
+    import scipy.sparse as sp
     from scipy.spatial import cKDTree
-
-    from .kernels import kernel_w
 
     code = KERNELS[kernel]
     xc = 0.5 * (xe[1:] + xe[:-1])
     yc = 0.5 * (ye[1:] + ye[:-1])
     X, Y = np.meshgrid(xc, yc)
     pts = np.column_stack([X.ravel(), Y.ravel()])
-    tree = cKDTree(np.column_stack([x, y]))
-    lists = tree.query_ball_point(pts, 2.0 * h)
-    shep = np.zeros(len(pts))
-    acc = {k: np.zeros(len(pts)) for k in values}
-    wfun = np.vectorize(lambda r: kernel_w(r, h, code))
-    for g, nb in enumerate(lists):
-        if not nb:
-            continue
-        nb = np.asarray(nb)
-        r = np.hypot(x[nb] - pts[g, 0], y[nb] - pts[g, 1])
-        w = wfun(r) * vol[nb]
-        shep[g] = w.sum()
-        for k, v in values.items():
-            acc[k][g] = np.dot(w, v[nb])
-    out = {}
+    pairs = cKDTree(pts).sparse_distance_matrix(cKDTree(np.column_stack([x, y])), 2.0 * h,
+                                                output_type="coo_matrix")
+    w = _kernel_values(np.ascontiguousarray(pairs.data), h, code) * vol[pairs.col]
+    W = sp.csr_matrix((w, (pairs.row, pairs.col)), shape=(len(pts), len(x)))
+    shep = np.asarray(W.sum(axis=1)).ravel()
     mask = shep < min_shepard
-    for k in values:
-        f = np.where(mask, np.nan, acc[k] / np.where(shep > 0, shep, 1.0))
+    out = {}
+    for k, v in values.items():
+        f = W @ np.asarray(v, dtype=float)
+        f = np.where(mask, np.nan, f / np.where(shep > 0, shep, 1.0))
         out[k] = f.reshape(X.shape)
     return xc, yc, out
 
@@ -209,7 +211,37 @@ def hydrostatic_error(ds, k, depth, rho=1000.0, g=9.81, below=0.75):
 
 
 __all__ = [
-    "bottom_front", "front_series", "head_speed", "frame_index",
+    "bottom_front", "front_series", "head_speed", "frame_index", "front", "interface", "grid",
     "theory_head_speed", "column_profile", "heavy_thickness", "fluid_volumes", "grid_fields",
     "energy_budget", "nu_ratio", "hydrostatic_error", "HEAD_WINDOW",
 ]
+
+
+# -- the public analysis API: xarray in, xarray out
+
+
+def front(ds, heavy=0):
+    """Dense-front position on the bed against time, m (:func:`front_series`), as an
+    ``xarray.DataArray``; ``attrs`` hold the head speed and the theory's (m/s)."""
+    from .products import front_dataset
+
+    res = front_dataset(ds, heavy)
+    return res["front_x"].assign_attrs(
+        {k: res.attrs[k] for k in ("head_speed_m_s", "theory_head_speed_m_s",
+                                   "head_speed_window_s")})
+
+
+def interface(ds, time, heavy=0):
+    """Interface height (heavy-fluid thickness) and free-surface height along x at
+    ``time`` (s), m, as an ``xarray.Dataset``."""
+    from .products import profiles_dataset
+
+    return profiles_dataset(ds, [time], heavy).isel(time=0)
+
+
+def grid(ds, time, cell=None):
+    """u, v, speed (m/s), p/(rho_w g) (m) and nu_T/nu (with turbulence) on a grid of
+    ``cell`` (m, default dx) at ``time`` (s), as an ``xarray.Dataset`` over (y, x)."""
+    from .products import fields_dataset
+
+    return fields_dataset(ds, [time], cell).isel(time=0)

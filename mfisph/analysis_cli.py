@@ -143,7 +143,8 @@ def add_commands(sub):
     pa.add_argument("--out", required=True)
     pa.add_argument("--times", type=float, nargs="+",
                     help="snapshot times, s (default: the run's scene snapshots)")
-    pa.add_argument("--cell", type=float, help="grid cell for fields, m (default max(dx, 0.01))")
+    pa.add_argument("--cell", type=float,
+                    help="grid cell for fields, m (default: the run's particle spacing dx)")
     pa.set_defaults(handler=_analyse)
     pf = sub.add_parser("figure", help="draw one figure (PNG + PDF)")
     pf.add_argument("name", choices=sorted(FIGURES))

@@ -94,8 +94,17 @@ def _frames(ds, times):
 
 
 def make_front(traj, out, heavy=0):
-    """Dense-front position against time."""
+    """Dense-front position against time (:func:`front_dataset`), written to ``out``."""
     ds = open_trajectory(traj)
+    res = _identify(front_dataset(ds, heavy), ds, traj)
+    res["run"].attrs["cf_role"] = "timeseries_id"
+    _write(res, out)
+    ds.close()
+
+
+def front_dataset(ds, heavy=0) -> xr.Dataset:
+    """The dense front's position on the bed against time (``front_x``, m), with its head
+    speed and the two-layer theory's as attributes (m/s)."""
     xf = front_series(ds, heavy=heavy)
     res = xr.Dataset(
         {"front_x": ("time", xf, {"long_name": "dense-front position on the bed (heavy "
@@ -107,20 +116,35 @@ def make_front(traj, out, heavy=0):
             "head_speed_m_s": head_speed(ds, heavy),
             "theory_head_speed_m_s": theory_head_speed(ds, heavy),
             "head_speed_window_s": "0.3 - 1.0 (least squares)"})
-    res = _identify(res, ds, traj)
-    res["run"].attrs["cf_role"] = "timeseries_id"
-    _write(res, out)
-    ds.close()
+    return res
 
 
 def make_profiles(traj, out, times=None, heavy=0, bins=None):
-    """Heavy-fluid thickness (interface height) and free-surface height along x."""
+    """Interface and free-surface profiles (:func:`profiles_dataset`), written to ``out``."""
     ds = open_trajectory(traj)
+    _write(_identify(profiles_dataset(ds, times, heavy, bins), ds, traj), out)
+    ds.close()
+
+
+def _column_edges(lo, hi, dx):
+    """Bin edges from ``lo`` to ``hi`` (m) that each hold a whole number of lattice columns:
+    width 2 dx (dx where that gives fewer than 10 bins), the last bin the remainder, so a
+    layer of uniform thickness reads the same in every bin."""
+    w = 2 * dx if (hi - lo) / (2 * dx) >= 10 else dx
+    n = int(np.floor((hi - lo) / w + 1e-6))
+    edges = lo + w * np.arange(n + 1)
+    return np.append(edges, hi) if hi - edges[-1] > 1e-6 * w else edges
+
+
+def profiles_dataset(ds, times=None, heavy=0, bins=None) -> xr.Dataset:
+    """Heavy-fluid thickness (interface height, m) and free-surface height (m) along x at
+    ``times`` (s; default the scene's snapshots), in bins of whole lattice columns
+    (:func:`_column_edges`) unless ``bins`` is given."""
     dx = float(ds.attrs["dx"])
     fluid_x = ds["x"].values[0][ds["kind"].values == 0]
     lo, hi = float(fluid_x.min()) - 0.5 * dx, float(fluid_x.max()) + 0.5 * dx
-    nb = bins or max(10, int(round((hi - lo) / (2 * dx))))
-    edges = np.linspace(lo, hi, nb + 1)
+    edges = _column_edges(lo, hi, dx) if bins is None else np.linspace(lo, hi, bins + 1)
+    nb = len(edges) - 1
     xc = 0.5 * (edges[1:] + edges[:-1])
     ks = _frames(ds, times)
     fl = ds["fluid"].values
@@ -142,16 +166,22 @@ def make_profiles(traj, out, times=None, heavy=0, bins=None):
                 "x": ("x", xc, {"standard_name": "projection_x_coordinate", "units": "m",
                                 "axis": "X", "long_name": "x"})},
         attrs=_attrs(ds, "Interface and free-surface profiles of an mfisph run"))
-    _write(_identify(res, ds, traj), out)
-    ds.close()
+    return res
 
 
 def make_fields(traj, out, times=None, cell=None):
-    """u, v, speed, p/(rho_w g) and nu_T/nu on a regular grid by SPH interpolation."""
+    """Gridded fields (:func:`fields_dataset`), written to ``out``."""
     ds = open_trajectory(traj)
+    _write(_identify(fields_dataset(ds, times, cell), ds, traj), out)
+    ds.close()
+
+
+def fields_dataset(ds, times=None, cell=None) -> xr.Dataset:
+    """u, v, speed (m/s), p/(rho_w g) (m) and nu_T/nu on a regular grid of ``cell`` (m;
+    default dx) by SPH interpolation with the solver's kernel, at ``times`` (s)."""
     dx = float(ds.attrs["dx"])
     h = float(ds.attrs["h"])
-    cell = cell or max(dx, 0.01)
+    cell = cell or dx
     m0 = ds["kind"].values == 0
     fx = ds["x"].values[0][m0]
     fy = ds["y"].values[0][m0]
@@ -200,8 +230,7 @@ def make_fields(traj, out, times=None, cell=None):
         attrs=_attrs(ds, "Particle fields of an mfisph run interpolated to a grid")
         | {"grid_cell_m": cell, "interpolation": "Shepard-normalised SPH sum with the "
            "solver's kernel; cells with kernel sum < 0.5 are outside the fluid (NaN)"})
-    _write(_identify(res, ds, traj), out)
-    ds.close()
+    return res
 
 
 def make_energy(traj, out):
