@@ -61,6 +61,7 @@ class Diagnostics:
     density: np.ndarray | None = None
     surface: np.ndarray | None = None
     interface: np.ndarray | None = None
+    lost: np.ndarray | None = None
 
 
 @njit(cache=True, parallel=True)
@@ -69,6 +70,92 @@ def _dummy_pressure(p, kind, parent):
     for i in prange(p.shape[0]):
         if kind[i] == KIND_DUMMY:
             p[i] = p[parent[i]]
+
+
+class Losses:
+    """Fluid particles that left the domain (:meth:`~mfisph.scene.Scene.domain`).
+
+    A particle past a wall's outer face, below the bed or above the domain top is removed
+    from the flow: it stays where it left, at rest, with zero pressure, and no other particle
+    comes within its kernel support there (the domain ends at the walls' outer faces, two
+    or more solid rows from any fluid, and ``top_margin`` above the wall tops). Its
+    potential energy is frozen at the value it had, so removing it never adds energy. The
+    run stops only when a fluid has lost more than ``limit`` of its starting volume.
+    """
+
+    def __init__(self, particles, domain, limit, fluid_names):
+        nf = particles.nfluid
+        self.domain = domain
+        self.limit = limit
+        self.names = list(fluid_names)
+        self.fluid = particles.fluid[:nf].copy()
+        self.start = np.bincount(self.fluid, minlength=len(self.names))
+        self.lost = np.zeros(nf, dtype=bool)
+        self.x = np.zeros(nf)
+        self.y = np.zeros(nf)
+        self.dx = 0.0
+
+    def count(self) -> np.ndarray:
+        """Lost particles per fluid."""
+        return np.bincount(self.fluid[self.lost], minlength=len(self.names))
+
+    def remove_escaped(self, ps, t, step) -> list:
+        """Mark the fluid particles outside the domain as lost; one message per particle.
+
+        Raises :class:`Divergence` when a fluid's lost volume fraction exceeds the limit.
+        """
+        nf = ps.nfluid
+        xmin, ymin, xmax, ymax = self.domain
+        x, y = ps.x[:nf], ps.y[:nf]
+        out = ((x < xmin) | (x > xmax) | (y < ymin) | (y > ymax)) & ~self.lost
+        if not out.any():
+            return []
+        idx = np.flatnonzero(out)
+        self.lost[idx] = True
+        self.x[idx] = x[idx]
+        self.y[idx] = y[idx]
+        self.hold(ps)
+        counts = self.count()
+        frac = counts / np.maximum(self.start, 1)
+        msgs = [f"t = {t:.4f} s, step {step}: particle {i} ({self.names[self.fluid[i]]}) left "
+                f"the domain at ({x[i]:.3f}, {y[i]:.3f}) m and was removed "
+                f"({counts[self.fluid[i]]} lost, "
+                f"{100 * frac[self.fluid[i]]:.3g} % of its volume)" for i in idx]
+        worst = int(np.argmax(frac))
+        if frac[worst] > self.limit:
+            i = int(idx[-1])
+            raise Divergence(
+                f"t = {t:.4f} s, step {step}: fluid {self.names[worst]!r} has lost "
+                f"{100 * frac[worst]:.3g} % of its volume ({counts[worst]} particles), over "
+                f"the limit of {100 * self.limit:.3g} % (domain: lost_volume_limit); the "
+                f"last, particle {i}, left at ({x[i]:.3f}, {y[i]:.3f}) m (domain x "
+                f"{xmin:g}..{xmax:g}, y {ymin:g}..{ymax:g} m)")
+        return msgs
+
+    def hold(self, ps):
+        """Keep every lost particle where it left, at rest, at zero pressure."""
+        if not self.lost.any():
+            return
+        nf = ps.nfluid
+        ps.x[:nf][self.lost] = self.x[self.lost]
+        ps.y[:nf][self.lost] = self.y[self.lost]
+        ps.u[:nf][self.lost] = 0.0
+        ps.v[:nf][self.lost] = 0.0
+        ps.p[:nf][self.lost] = 0.0
+
+    def restore(self, lost, ps):
+        """Resume: the lost mask from a checkpoint (their frozen positions are the current)."""
+        nf = ps.nfluid
+        self.lost[:] = lost
+        self.x[:] = ps.x[:nf]
+        self.y[:] = ps.y[:nf]
+
+    def attrs(self) -> dict:
+        vol = self.count() * self.dx * self.dx
+        return {"n_lost_particles": [int(c) for c in self.count()],
+                "lost_volume_m2": [float(v) for v in vol],
+                "lost_volume_fraction": [float(c / max(s, 1))
+                                         for c, s in zip(self.count(), self.start)]}
 
 
 @dataclass
@@ -88,6 +175,7 @@ class Model:
     detect_surface: bool
     row_particle: np.ndarray  # the PPE rows: every fluid and wall particle, fixed for a run
     row_of: np.ndarray  # particle -> PPE row (-1 for dummies)
+    losses: Losses | None = None
     steps_done: int = 0
     timers: dict = field(default_factory=lambda: dict.fromkeys(PHASES, 0.0))
 
@@ -115,10 +203,13 @@ class Model:
         row_particle = np.flatnonzero(ps.kind != KIND_DUMMY).astype(np.int64)
         row_of = np.full(ps.n, -1, dtype=np.int64)
         row_of[row_particle] = np.arange(row_particle.shape[0])
+        losses = Losses(ps, scene.domain(), scene.lost_volume_limit,
+                        [f.name for f in scene.fluids])
+        losses.dx = dx
         return cls(scene=scene, dx=dx, numerics=num, particles=ps, h=h, n0=n0,
                    closure=closure, solver=solver, gravity=tuple(scene.gravity),
                    track_interfaces=len(scene.fluids) > 1, detect_surface=scene.free_surface,
-                   row_particle=row_particle, row_of=row_of)
+                   row_particle=row_particle, row_of=row_of, losses=losses)
 
     # -- the step -------------------------------------------------------------------------
 
@@ -274,6 +365,8 @@ class Model:
             self.shift(nb, geom, surface, dt)
         if num.wall_guard:
             self.guard_walls(x0, y0)
+        self.losses.hold(ps)
+        diag.lost = self.losses.lost
         diag.density = ps.rho0[:nf] * n_star[:nf] / self.n0
         if self.track_interfaces:
             diag.interface = interface_flags(mixed[:nf], ps.rho0[:nf],
@@ -365,25 +458,21 @@ class Model:
             dens = np.minimum(dens, 0.0)
         return num.density_relaxation * dens
 
-    def check(self, t: float, step: int) -> None:
-        """Stop with :class:`Divergence` on NaN, escaped or runaway particles."""
+    def check(self, t: float, step: int) -> list:
+        """Stop with :class:`Divergence` on NaN or runaway particles, or once a fluid has
+        lost more than the scene's limit; remove particles that left the domain
+        (:class:`Losses`) and return one message for each."""
         ps = self.particles
         nf = ps.nfluid
         for name, arr in (("x", ps.x), ("y", ps.y), ("u", ps.u), ("v", ps.v), ("p", ps.p)):
             if not np.all(np.isfinite(arr[:nf])):
                 raise Divergence(f"t = {t:.4f} s, step {step}: non-finite {name}")
-        xmin, ymin, xmax, ymax = self.scene.domain()
-        out = ((ps.x[:nf] < xmin) | (ps.x[:nf] > xmax) | (ps.y[:nf] < ymin)
-               | (ps.y[:nf] > ymax))
-        if out.any():
-            i = int(np.flatnonzero(out)[0])
-            raise Divergence(f"t = {t:.4f} s, step {step}: {int(out.sum())} particle(s) left "
-                             f"the domain (particle {i} at ({ps.x[i]:.3f}, {ps.y[i]:.3f}) m; "
-                             f"domain x {xmin:g}..{xmax:g}, y {ymin:g}..{ymax:g} m)")
+        msgs = self.losses.remove_escaped(ps, t, step)
         speed = float(np.sqrt(ps.u[:nf] ** 2 + ps.v[:nf] ** 2).max()) if nf else 0.0
         if speed > self.numerics.max_speed:
             raise Divergence(f"t = {t:.4f} s, step {step}: speed {speed:.3g} m/s exceeds "
                              f"max_speed = {self.numerics.max_speed} m/s")
+        return msgs
 
     @property
     def bounds(self):

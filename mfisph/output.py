@@ -22,7 +22,7 @@ TIME_UNITS = "seconds since 2000-01-01 00:00:00"
 """CF needs a reference epoch; simulated time is counted from the release at this epoch."""
 
 KIND_MEANINGS = "fluid wall dummy"
-FLAG_MEANINGS = "free_surface interface"
+FLAG_MEANINGS = "free_surface interface lost"
 
 PAPER = ("Pu, J. H., Huang, Y., Shao, S. and Hussain, K. (2016): Three-Gorges Dam fine "
          "sediment pollutant transport: turbulence SPH model simulation of multi-fluid flows. "
@@ -127,8 +127,9 @@ class TrajectoryWriter:
             var.coordinates = "time particle" if name in ("x", "y") else "time particle x y"
         fg = ds.createVariable("flags", "i1", ("time", "particle"), zlib=True, complevel=1,
                                chunksizes=(1, n), fill_value=False)
-        fg.long_name = "free-surface (paper 4.2) and interface (paper 4.3) particles"
-        fg.flag_masks = np.array([1, 2], dtype=np.int8)
+        fg.long_name = ("free-surface (paper 4.2) and interface (paper 4.3) particles, and "
+                        "fluid particles that left the domain (removed, frozen where they left)")
+        fg.flag_masks = np.array([1, 2, 4], dtype=np.int8)
         fg.flag_meanings = FLAG_MEANINGS
         fg.coordinates = "time particle x y"
         now = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
@@ -173,6 +174,8 @@ class TrajectoryWriter:
                 flags[:nf] |= diag.surface.astype(np.int8)
             if diag.interface is not None:
                 flags[:nf] |= (diag.interface.astype(np.int8) << 1)
+            if diag.lost is not None:
+                flags[:nf] |= (diag.lost.astype(np.int8) << 2)
         ds["flags"][k, :] = flags
         self.frame += 1
         ds.sync()

@@ -97,7 +97,8 @@ SCENE_SCHEMA = {
         "numerics": {"type": "object", "additionalProperties": False,
                      "properties": _numerics_props},
         "domain": {"type": "object", "additionalProperties": False,
-                   "properties": {"top_margin": {"type": "number"}}},
+                   "properties": {"top_margin": {"type": "number"},
+                                  "lost_volume_limit": {"type": "number"}}},
     },
 }
 
@@ -151,6 +152,7 @@ class Scene:
     numerics: Numerics = field(default_factory=Numerics)
     source_file: str = ""
     domain_top_margin: float = 1.0
+    lost_volume_limit: float = 1.0e-3
 
     def tank_bounds(self) -> tuple:
         """(xmin, ymin, xmax, ymax) of the walls, m."""
@@ -161,7 +163,11 @@ class Scene:
         """(xmin, ymin, xmax, ymax) a fluid particle may occupy, m: the tank's walls extended
         upwards by ``domain_top_margin`` (scene key ``domain: {top_margin: ...}``, default
         1 m), so a splash or a run-up above the wall tops but between the walls is still in
-        the tank; past a wall's outer face, below the bed or above that top it is not."""
+        the tank; past a wall's outer face, below the bed or above that top it is not.
+
+        A fluid particle that leaves it is removed from the flow and counted; the run stops
+        only when a fluid has lost more than ``lost_volume_limit`` of its starting volume
+        (scene key ``domain: {lost_volume_limit: ...}``, a fraction, default 0.001)."""
         x0, y0, x1, y1 = self.tank_bounds()
         return x0, y0, x1, y1 + self.domain_top_margin
 
@@ -217,6 +223,16 @@ def _positive(value, key):
         raise SceneError(f"{key} must be a number, got {value!r}") from None
     if not math.isfinite(v) or v <= 0.0:
         raise SceneError(f"{key} must be positive and finite, got {value!r}")
+    return v
+
+
+def _fraction(value, key):
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise SceneError(f"{key} must be a number, got {value!r}") from None
+    if not math.isfinite(v) or not 0.0 <= v <= 1.0:
+        raise SceneError(f"{key} must be a fraction between 0 and 1, got {value!r}")
     return v
 
 
@@ -308,7 +324,9 @@ def scene_from_dict(data: dict, source: str = "<dict>") -> Scene:
         turbulence_model=model, cs=cs,
         dx=_positive(data.get("dx", 0.01), "dx"), numerics=numerics, source_file=source,
         domain_top_margin=_positive(data.get("domain", {}).get("top_margin", 1.0),
-                                    "domain.top_margin"))
+                                    "domain.top_margin"),
+        lost_volume_limit=_fraction(data.get("domain", {}).get("lost_volume_limit", 1.0e-3),
+                                    "domain.lost_volume_limit"))
     try:
         check_geometry(scene)
     except SceneError as exc:

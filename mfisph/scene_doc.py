@@ -30,8 +30,11 @@ KEYS = [
      "SPS Smagorinsky closure (paper eq 14-15); cs = 0 switches it off"),
     ("time", "{end, output_interval, snapshots}", "s", "end required; interval end/50",
      "end time, frame interval, extra output times (the figures' snapshots)"),
-    ("domain", "{top_margin}", "m", "{top_margin: 1.0}",
-     "a fluid particle may fly this far above the highest wall top before it has left"),
+    ("domain", "{top_margin, lost_volume_limit}", "m, fraction",
+     "{top_margin: 1.0, lost_volume_limit: 0.001}",
+     "a fluid particle may fly top_margin above the highest wall top; one that leaves is "
+     "removed and counted, and the run stops once a fluid has lost more than "
+     "lost_volume_limit of its volume"),
     ("numerics", "mapping", "", "{}", "any field of the table below"),
 ]
 

@@ -89,6 +89,7 @@ def run_attrs(model: Model) -> dict:
         "tank_xmax": model.bounds[2],
         "tank_ymax": model.bounds[3],
         "domain_ymax": scene_domain_top(sc),
+        "lost_volume_limit": sc.lost_volume_limit,
         "n_fluid_particles": model.particles.nfluid,
         "n_wall_particles": model.particles.nwall,
         "n_dummy_particles": model.particles.ndummy,
@@ -124,6 +125,7 @@ def _save_checkpoint(path, model, t, step, frame, next_out, fingerprint, wall):
         np.savez(fh, x=ps.x, y=ps.y, u=ps.u, v=ps.v, p=ps.p, rho=ps.rho, nu_t=nu_t,
                  ballistic=ballistic,
                  n_int=n_int, ppe_guess=guess, wall_corrections=model.wall_corrections,
+                 lost=model.losses.lost,
                  ppe_iterations=model.solver.total_iterations,
                  ppe_rebuilds=model.solver.rebuilds,
                  t=t, step=step, frame=frame, next_out=next_out, wall=wall,
@@ -163,6 +165,13 @@ class _Progress:
             self.bar.set_postfix_str(f"step {step}, {steps_per_s:.0f} steps/s, dt by {limit}",
                                      refresh=False)
         self.last = t
+
+    def write(self, line):
+        """One line on stderr that does not break the bar."""
+        if self.bar is not None:
+            self.bar.write(line, file=sys.stderr)
+        else:
+            print(line, file=sys.stderr, flush=True)
 
     def close(self):
         if self.bar is not None:
@@ -212,6 +221,7 @@ def run(scene, out, *, progress=None, checkpoint_every=5.0, resume=True,
         if state["ppe_guess"].size:
             model.solver.guess = state["ppe_guess"].copy()
         model.wall_corrections = int(state["wall_corrections"])
+        model.losses.restore(state["lost"], ps)
         model.solver.total_iterations = int(state["ppe_iterations"])
         model.solver.rebuilds = int(state["ppe_rebuilds"])
         t, step = float(state["t"]), int(state["step"])
@@ -246,7 +256,8 @@ def run(scene, out, *, progress=None, checkpoint_every=5.0, resume=True,
                 raise Divergence(f"t = {t:.4f} s, step {step + 1}: {exc}") from None
             step += 1
             t = target if limit == "output" and abs(target - t - dt) < 1e-9 else t + dt
-            model.check(t, step)
+            for msg in model.check(t, step):
+                bar.write(f"mfisph: {msg}")
             if abs(t - target) <= 1e-9:
                 t = target
                 tw = time.perf_counter()
@@ -268,7 +279,8 @@ def run(scene, out, *, progress=None, checkpoint_every=5.0, resume=True,
                 last_ckpt = time.perf_counter()
     except (Divergence, KeyboardInterrupt) as exc:
         bar.close()
-        writer.set_attrs(n_steps=step, failure=str(exc) or type(exc).__name__)
+        writer.set_attrs(n_steps=step, failure=str(exc) or type(exc).__name__,
+                         **model.losses.attrs())
         writer.close()
         if isinstance(exc, KeyboardInterrupt):
             raise
@@ -287,6 +299,7 @@ def run(scene, out, *, progress=None, checkpoint_every=5.0, resume=True,
                   ppe_iterations_total=model.solver.total_iterations,
                   ppe_rebuilds=model.solver.rebuilds,
                   n_wall_corrections=model.wall_corrections,
+                  **model.losses.attrs(),
                   particle_steps_per_s=round(ps.nfluid * step / max(wall, 1e-9), 1),
                   phase_times_s=json.dumps(timers))
     if ckpt_file.exists():

@@ -1,7 +1,8 @@
 """The stability envelope (issue 4): classify stress runs by checks, not by eye.
 
 A run is *stable* when it reached its end time (the solver stops on NaN, escape, runaway
-speed, PPE failure or a collapsing step, naming the cause) and its record passes:
+speed, PPE failure, a collapsing step or a fluid that lost more of its volume out of the
+domain than the scene allows, naming the cause) and its record passes:
 volume of each fluid within 1 %; no fluid particle beyond a wall face; total mechanical
 energy never above its initial value by more than 1 % of the potential energy released
 (still cases: of rho g H^2/2 per unit width); for still cases, a spurious speed below 5 % of
@@ -37,6 +38,7 @@ def classify(path, still=False, depth=0.25):
             if np.size(nc.fluid_densities) > 1 else 1.0
         row["t_reached"] = float(nc["time"][:].max())
         row["wall_corrections"] = int(getattr(nc, "n_wall_corrections", -1))
+        row["lost_volume_fraction"] = float(np.max(getattr(nc, "lost_volume_fraction", 0.0)))
     ds = open_trajectory(src)
     vol = fluid_volumes(ds)
     row["volume_change"] = float(np.abs(vol - vol[0]).max() / vol[0].min())

@@ -2,6 +2,7 @@
 
 import copy
 
+import numpy as np
 import pytest
 import yaml
 from conftest import SCENES
@@ -102,11 +103,45 @@ def test_domain_extends_the_walls_upwards_and_a_run_up_is_not_an_escape():
     m = Model.from_scene(scene)
     ps = m.particles
     ps.x[0], ps.y[0] = 0.5, 0.6  # above the 0.4 m wall tops, inside the tank
-    m.check(0.1, 1)
-    ps.x[0] = 1.2  # past the right wall's outer face
-    with pytest.raises(Divergence, match="left the domain"):
+    assert m.check(0.1, 1) == []
+    ps.x[0] = 1.2  # past the right wall's outer face: one heavy particle of 36 is 2.8 %
+    with pytest.raises(Divergence, match="fluid 'heavy' has lost 2.78 % of its volume"):
         m.check(0.1, 1)
     bad = yaml.safe_load((SCENES / "lock_exchange.yaml").read_text())
     bad["domain"] = {"top_margin": -1}
     with pytest.raises(SceneError, match="domain.top_margin"):
         scene_from_dict(bad)
+    bad["domain"] = {"lost_volume_limit": 2}
+    with pytest.raises(SceneError, match="domain.lost_volume_limit must be a fraction"):
+        scene_from_dict(bad)
+
+
+def test_a_particle_that_leaves_is_removed_counted_and_the_run_goes_on():
+    """Below the lost-volume limit a particle that leaves the domain is removed: frozen where
+    it left, at rest, flagged and counted per fluid, while the others move on."""
+    from mfisph.integrator import Model
+
+    data = yaml.safe_load((SCENES / "still_tank.yaml").read_text())
+    data["domain"] = {"top_margin": 0.05, "lost_volume_limit": 0.01}
+    scene = scene_from_dict(data).with_run_options(dx=0.02)
+    m = Model.from_scene(scene)
+    ps = m.particles
+    top = int(np.argmax(ps.y[:ps.nfluid]))
+    ps.v[top] = 5.0  # a spray particle, ballistic
+    ymax = scene.domain()[3]
+    msgs, t, k = [], 0.0, 0
+    while not msgs and k < 200:
+        dt, _ = m.time_step(1.0)
+        m.step(dt)
+        t, k = t + dt, k + 1
+        msgs = m.check(t, k)
+    assert len(msgs) == 1 and f"particle {top} (water) left the domain" in msgs[0]
+    assert ps.y[top] > ymax
+    parked = (ps.x[top], ps.y[top])
+    for _ in range(5):
+        m.step(m.time_step(1.0)[0])
+        assert m.check(t, k) == []
+    assert (ps.x[top], ps.y[top]) == parked and ps.u[top] == 0.0 and ps.v[top] == 0.0
+    assert m.losses.attrs()["n_lost_particles"] == [1]
+    assert m.losses.attrs()["lost_volume_m2"] == [pytest.approx(0.02 ** 2)]
+    assert ps.y[:ps.nfluid][~m.losses.lost].max() < 0.25  # the rest stayed in the tank
