@@ -26,6 +26,7 @@ include: "workflow/rules/figures.smk"
 include: "workflow/rules/benchmark.smk"
 include: "workflow/rules/stress.smk"
 include: "workflow/rules/validate.smk"
+include: "workflow/rules/gallery.smk"
 
 
 rule all:

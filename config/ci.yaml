@@ -31,3 +31,6 @@ validate:
   t_end: 0.8
   heavy_density: [1300, 2000]
   scenes: [lock_exchange]
+gallery:
+  dam_break: [0.02]
+  standing_wave: [0.04]

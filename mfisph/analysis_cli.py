@@ -80,6 +80,24 @@ def _validate(args):
     return 0
 
 
+def _gallery(args):
+    from . import gallery
+
+    rows = gallery.summarise(args.runs, args.table, args.plots)
+    for r in rows:
+        status = "agrees" if r["agrees"] else "does not agree"
+        stop = "" if r["finished"] else f", stopped: {r['failure']}"
+        if r["case"] == "dam_break":
+            print(f"dam_break dx {r['dx']:g}: surge front vs Martin & Moyce "
+                  f"{r['errors_at_T']} -- {status}{stop}")
+        else:
+            print(f"standing_wave dx {r['dx']:g}: period {r['period_s']:.3f} s vs theory "
+                  f"{r['theory_period_s']:.3f} s ({100 * r['period_error']:+.1f} %), amplitude "
+                  f"lost per half period {100 * r['amplitude_loss_per_half_period']:.1f} %, "
+                  f"breakdown at t = {r['breakdown_t_s']:.2f} s -- {status}{stop}")
+    return 0
+
+
 def _skip(args):
     from . import bench
 
@@ -123,6 +141,12 @@ def add_commands(sub):
     pv.add_argument("--table", required=True)
     pv.add_argument("--plot", required=True)
     pv.set_defaults(handler=_validate)
+    pg = sub.add_parser("gallery", help="gallery runs against their references: table, "
+                                        "one figure per case")
+    pg.add_argument("runs", nargs="+", help="gallery run outputs (finished or .partial)")
+    pg.add_argument("--table", required=True)
+    pg.add_argument("--plots", required=True, help="folder for <case>.png")
+    pg.set_defaults(handler=_gallery)
     ps = sub.add_parser("stress", help="classify stress runs: table and stability map")
     ps.add_argument("runs", nargs="+", help="run outputs (finished or .partial)")
     ps.add_argument("--table", required=True)

@@ -111,3 +111,20 @@ def lock_exchange_fronts(rho_heavy: float, rho_light: float, depth: float,
 def dense_front_speed(rho_heavy: float, rho_light: float, depth: float, g: float = G) -> float:
     """The dense front's speed of :func:`lock_exchange_fronts`, m/s."""
     return lock_exchange_fronts(rho_heavy, rho_light, depth, g).dense_speed
+
+
+# -- the gallery's analytic references
+
+
+def ritter_front(T):
+    """Dam-break surge front of shallow-water theory (Ritter 1892) in Martin & Moyce's
+    scaling, Z = z/a = 1 + sqrt(2) T with T = t sqrt(2 g/a): the front of an ideal fluid on a
+    dry frictionless bed runs at 2 sqrt(g a). An upper bound for the real surge."""
+    return 1.0 + math.sqrt(2.0) * np.asarray(T, dtype=float)
+
+
+def standing_wave_period(length: float, depth: float, mode: int = 1, g: float = G) -> float:
+    """Period (s) of the linear standing wave of ``mode`` half wavelengths in a closed tank
+    of ``length`` and still-water ``depth`` (m): omega^2 = g k tanh(k d), k = mode pi / L."""
+    k = mode * math.pi / length
+    return 2.0 * math.pi / math.sqrt(g * k * math.tanh(k * depth))

@@ -17,7 +17,8 @@ SNAKEMAKE = [sys.executable, "-m", "snakemake"]
 
 @pytest.fixture(scope="module")
 def pipeline():
-    proc = subprocess.run(SNAKEMAKE + ["-j2", "all", "validate", "--configfile", "config/ci.yaml"],
+    proc = subprocess.run(SNAKEMAKE + ["-j2", "all", "validate", "gallery", "--configfile",
+                                       "config/ci.yaml"],
                           cwd=ROOT, capture_output=True, text=True, timeout=3000)
     assert proc.returncode == 0, proc.stderr[-3000:]
     return RES
@@ -76,6 +77,24 @@ def test_validation_table_against_two_layer_theory(pipeline):
         assert float(r["theory_speed"]) == pytest.approx(theory, rel=1e-9)
         assert 0.0 < float(r["head_speed"]) < 2.0 * theory
     assert (pipeline / "validate" / "froude.png").stat().st_size > 5000
+
+
+def test_gallery_table_and_figures(pipeline):
+    """One row per gallery run with its reference figures filled in, one figure per case."""
+    import csv
+
+    from mfisph.theory import standing_wave_period
+
+    with open(pipeline / "gallery" / "gallery.csv") as fh:
+        rows = {r["case"]: r for r in csv.DictReader(fh)}
+    assert set(rows) == {"dam_break", "standing_wave"}
+    assert rows["dam_break"]["finished"] == "True"
+    assert "T=2.547" in rows["dam_break"]["errors_at_T"]
+    sw = rows["standing_wave"]
+    assert float(sw["theory_period_s"]) == pytest.approx(
+        standing_wave_period(float(sw["length_m"]), float(sw["depth_m"])), rel=1e-9)
+    for case in rows:
+        assert (pipeline / "gallery" / f"{case}.png").stat().st_size > 5000
 
 
 def test_slurm_profile_resolves_dag():

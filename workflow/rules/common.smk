@@ -93,3 +93,7 @@ CASES = stress_cases()
 VAL = config.get("validate", {})
 VAL_CASES = {f"{scene}_rho{rho:g}": (scene, rho)
              for scene in VAL.get("scenes", []) for rho in VAL.get("heavy_density", [])}
+
+# -- the gallery of standard scenes (config `gallery:` scene -> resolutions)
+GAL = config.get("gallery", {})
+GAL_CASES = {f"{scene}_dx{dx:g}": (scene, dx) for scene, dxs in GAL.items() for dx in dxs}

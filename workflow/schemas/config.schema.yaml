@@ -48,6 +48,12 @@ properties:
       t_end: {type: number, exclusiveMinimum: 0}
       heavy_density: {type: array, items: {type: number, exclusiveMinimum: 0}}
       scenes: {type: array, items: {type: string, pattern: "^[A-Za-z0-9_.-]+$"}}
+  gallery:
+    type: object
+    additionalProperties: false
+    properties:
+      dam_break: {type: array, items: {type: number, exclusiveMinimum: 0}}
+      standing_wave: {type: array, items: {type: number, exclusiveMinimum: 0}}
   figures:
     type: object
     required: [resolutions, reference, no_turbulence, ramp]
