@@ -8,7 +8,6 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from .defaults import NU_WATER
 from .kernels import KERNELS, kernel_w
 
 HEAD_WINDOW = (0.3, 1.0)
@@ -193,27 +192,10 @@ def energy_budget(ds, g=9.81):
     return ek, ep, -(ek + ep)
 
 
-def nu_ratio(nu_t):
-    """Eddy viscosity normalised by the laminar viscosity of water (paper Fig 4)."""
-    return nu_t / NU_WATER
-
-
-def hydrostatic_error(ds, k, depth, rho=1000.0, g=9.81, below=0.75):
-    """Relative max and mean error of p against rho g (H - y) over the lower part of a still
-    single-fluid tank (``below`` of the depth), at frame k."""
-    m = ds["kind"].values == 0
-    y = ds["y"].values[k][m]
-    p = ds["p"].values[k][m]
-    sel = y < below * depth
-    ex = rho * g * (depth - y[sel])
-    err = np.abs(p[sel] - ex) / (rho * g * depth)
-    return float(err.max()), float(err.mean())
-
-
 __all__ = [
     "bottom_front", "front_series", "head_speed", "frame_index", "front", "interface", "grid",
     "theory_head_speed", "column_profile", "heavy_thickness", "fluid_volumes", "grid_fields",
-    "energy_budget", "nu_ratio", "hydrostatic_error", "HEAD_WINDOW",
+    "energy_budget", "HEAD_WINDOW",
 ]
 
 

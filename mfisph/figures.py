@@ -15,6 +15,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
 
+from .analysis import frame_index  # noqa: E402
 from .output import open_trajectory  # noqa: E402
 
 FLUID_COLOURS = ["#0072B2", "#E69F00", "#009E73", "#CC79A7", "#56B4E9"]
@@ -50,12 +51,6 @@ def _walls(ax, ds, k=0):
     ax.scatter(ds["x"].values[k][m], ds["y"].values[k][m], s=0.6, c="0.55", lw=0)
 
 
-def _frame(ds, t):
-    from .analysis import frame_index
-
-    return frame_index(ds, t)
-
-
 def _tank(ax, ds, ymax=None):
     ax.set_aspect("equal")
     ax.set_xlim(float(ds.attrs["tank_xmin"]), float(ds.attrs["tank_xmax"]))
@@ -72,7 +67,7 @@ def fig_interface_profiles(profile_files, out, times=(1.08, 2.155)):
     for f in profile_files:
         p = xr.open_dataset(f, decode_times=False)
         for ax, t in zip(axs, times):
-            k = _frame(p, t)
+            k = frame_index(p, t)
             ax.plot(p["x"], p["interface_height"][k], lw=1.6,
                     label=f"dx = {float(p.attrs['dx']):g} m")
             ax.plot(p["x"], p["surface_height"][k], lw=0.8, ls=":", color=ax.lines[-1].get_color())
@@ -123,7 +118,7 @@ def fig_velocity_fields(field_files, out, times=(1.08, 2.155)):
     for f in field_files:
         fld = xr.open_dataset(f, decode_times=False)
         for t in times:
-            k = _frame(fld, t)
+            k = frame_index(fld, t)
             _field_panel(axs[i], fld, k, "speed", "viridis", 0, 0.5, quiver=True,
                          label="speed (m/s)")
             _letter(axs[i], i)
@@ -137,7 +132,7 @@ def fig_velocity_fields(field_files, out, times=(1.08, 2.155)):
 
 def _interface_line(ax, prof_file, t, **kw):
     p = xr.open_dataset(prof_file, decode_times=False)
-    k = _frame(p, t)
+    k = frame_index(p, t)
     ax.plot(p["x"], p["interface_height"][k], **({"color": "k", "lw": 1.8} | kw))
     p.close()
 
@@ -147,7 +142,7 @@ def fig_pressure(field_file, profile_file, out, times=(1.08, 2.155)):
     fld = xr.open_dataset(field_file, decode_times=False)
     fig, axs = plt.subplots(len(times), 1, figsize=(7.5, 2.3 * len(times)))
     for i, (ax, t) in enumerate(zip(np.atleast_1d(axs), times)):
-        k = _frame(fld, t)
+        k = frame_index(fld, t)
         _letter(ax, i)
         _field_panel(ax, fld, k, "p_norm", "cividis", 0, 0.33,
                      label=r"$p / (\rho_w g)$ (m)")
@@ -166,10 +161,10 @@ def fig_eddy_viscosity(field_file, profile_file, out, times=(1.08, 2.155)):
     fld = xr.open_dataset(field_file, decode_times=False)
     fig, axs = plt.subplots(len(times), 1, figsize=(7.5, 2.3 * len(times)))
     # one colour scale for both times, so their levels compare (the paper: half at 2.155 s)
-    top = (float(np.nanmax(fld["nu_ratio"].values[_frame(fld, times[0])]))
+    top = (float(np.nanmax(fld["nu_ratio"].values[frame_index(fld, times[0])]))
            if "nu_ratio" in fld else None)
     for i, (ax, t) in enumerate(zip(np.atleast_1d(axs), times)):
-        k = _frame(fld, t)
+        k = frame_index(fld, t)
         _letter(ax, i)
         if "nu_ratio" in fld:
             _field_panel(ax, fld, k, "nu_ratio", "magma", 0, top, label=r"$\nu_T / \nu$")
@@ -205,7 +200,7 @@ def fig_no_turbulence(traj_off, profile_on, out, times=(1.08, 2.155)):
     ds = open_trajectory(traj_off)
     fig, axs = plt.subplots(len(times), 1, figsize=(7.5, 2.3 * len(times)))
     for i, (ax, t) in enumerate(zip(np.atleast_1d(axs), times)):
-        k = _frame(ds, t)
+        k = frame_index(ds, t)
         _letter(ax, i)
         _particles(ax, ds, k)
         _interface_line(ax, profile_on, t, color=LINE_COLOUR, lw=1.5,
@@ -256,7 +251,7 @@ def fig_ramp_snapshots(traj, out, times=(3.0, 3.4)):
     ds = open_trajectory(traj)
     fig, axs = plt.subplots(len(times), 1, figsize=(9, 2.6 * len(times)))
     for i, (ax, t) in enumerate(zip(np.atleast_1d(axs), times)):
-        k = _frame(ds, t)
+        k = frame_index(ds, t)
         _letter(ax, i)
         _particles(ax, ds, k, size=1.5)
         _tank(ax, ds, ymax=0.7)
@@ -272,7 +267,7 @@ def fig_ramp_velocity(field_file, out, times=(3.0, 3.4)):
     fld = xr.open_dataset(field_file, decode_times=False)
     fig, axs = plt.subplots(len(times), 1, figsize=(9, 3.0 * len(times)))
     for i, (ax, t) in enumerate(zip(np.atleast_1d(axs), times)):
-        k = _frame(fld, t)
+        k = frame_index(fld, t)
         _letter(ax, i)
         _field_panel(ax, fld, k, "speed", "viridis", 0, 0.4, quiver=True, label="speed (m/s)")
         ax.set_title(f"ramp velocity, {_label(fld)}, t = {t:g} s", fontsize=9)

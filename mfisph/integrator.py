@@ -48,7 +48,6 @@ class Divergence(RuntimeError):
 @dataclass
 class StepInfo:
     dt: float
-    limit: str
     ppe_iterations: int
     ppe_residual: float
 
@@ -375,7 +374,7 @@ class Model:
         diag.surface = surface[:nf]
         tm["correction"] += time.perf_counter() - t5
         self.steps_done += 1
-        return StepInfo(dt, "", sol.iterations, sol.residual), diag
+        return StepInfo(dt, sol.iterations, sol.residual), diag
 
     wall_corrections = 0
 

@@ -193,10 +193,6 @@ class Scene:
         check_geometry(new)
         return new
 
-    @property
-    def turbulent(self) -> bool:
-        return self.turbulence_model != "none" and self.cs > 0.0
-
 
 POSITIVE_NUMERICS = ("h_over_dx", "cfl", "visc_factor", "force_factor", "dt_max", "dt_min",
                      "ppe_rtol", "ppe_maxiter", "ppe_rebuild_every", "free_surface_threshold",
