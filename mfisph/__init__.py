@@ -11,8 +11,7 @@ Quick start::
     interface(ds, 1.08)["interface_height"]   # interface height along x, m
 """
 
-__version__ = "0.1.0"
-
+from ._version import __version__  # noqa: E402
 from .analysis import front, grid, interface  # noqa: E402
 from .output import open_trajectory  # noqa: E402
 from .scene import Scene, SceneError, load_scene  # noqa: E402

@@ -8,7 +8,6 @@ snapshot times and the L1 difference of the heavy-fluid thickness profile).
 
 from __future__ import annotations
 
-import csv
 import json
 from pathlib import Path
 
@@ -23,6 +22,7 @@ from .analysis import (
 )
 from .defaults import Numerics
 from .output import open_trajectory, partial_path
+from .tables import write_rows
 
 
 def _profile(ds, k, edges):
@@ -85,16 +85,6 @@ def summarise(files, reference, out_csv, times=(1.08, 2.155)):
     ref.close()
     write_rows(rows, out_csv, first="run")
     return rows
-
-
-def write_rows(rows, out_csv, first=None):
-    """Write dict rows as a CSV (union of keys; ``first`` leads, the rest sorted)."""
-    keys = sorted({k for r in rows for k in r}, key=lambda k: (k != first, k))
-    Path(out_csv).parent.mkdir(parents=True, exist_ok=True)
-    with open(out_csv, "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=keys)
-        w.writeheader()
-        w.writerows(rows)
 
 
 _DEFAULT = Numerics()

@@ -22,9 +22,9 @@ from pathlib import Path
 import numpy as np
 
 from .analysis import column_profile
-from .bench import write_rows
 from .output import open_trajectory, partial_path
 from .reference_data import KOSHIZUKA_OKA_1996, MARTIN_MOYCE_1952
+from .tables import write_rows
 from .theory import ritter_front, standing_wave_period
 
 

@@ -15,11 +15,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from enum import IntEnum
 
 import numpy as np
 from scipy.spatial import cKDTree
-
-from .pressure import KIND_DUMMY, KIND_FLUID, KIND_WALL
 
 _EPS = 1e-9
 
@@ -68,6 +67,18 @@ def lattice_in_shape(shape, dx, strict=False):
     x0, y0, x1, y1 = shape.bounds()
     pts = lattice(x0, y0, x1, y1, dx)
     return pts[points_in_shape(pts, shape, strict=strict)]
+
+
+class Kind(IntEnum):
+    """What a particle is (the ``kind`` array; ``flag_values`` of the output's kind)."""
+
+    FLUID = 0
+    WALL = 1  # the solid row next to the fluid: a PPE unknown (paper 4.1)
+    DUMMY = 2  # the rows behind it: copy the pressure of their wall particle
+
+
+KIND_FLUID, KIND_WALL, KIND_DUMMY = int(Kind.FLUID), int(Kind.WALL), int(Kind.DUMMY)
+"""Plain-int copies of :class:`Kind` for the Numba kernels."""
 
 
 @dataclass

@@ -20,7 +20,7 @@ import numpy as np
 from numba import njit, prange
 
 from .defaults import Numerics
-from .geometry import Particles, build_particles, solid_layers
+from .geometry import KIND_DUMMY, KIND_FLUID, Particles, build_particles, solid_layers
 from .kernels import KERNELS, kernel_w
 from .neighbours import find_neighbours
 from .operators import (
@@ -34,7 +34,7 @@ from .operators import (
     velocity_divergence,
     viscous_acceleration,
 )
-from .pressure import KIND_DUMMY, KIND_FLUID, PressureSolver, assemble
+from .pressure import PressureSolver, assemble
 from .surfaces import interface_flags, near_surface
 from .turbulence import make_closure
 

@@ -16,12 +16,13 @@ from pathlib import Path
 import netCDF4
 import numpy as np
 
-from . import __version__
+from ._version import __version__
+from .geometry import Kind
 
 TIME_UNITS = "seconds since 2000-01-01 00:00:00"
 """CF needs a reference epoch; simulated time is counted from the release at this epoch."""
 
-KIND_MEANINGS = "fluid wall dummy"
+KIND_MEANINGS = " ".join(k.name.lower() for k in Kind)
 FLAG_MEANINGS = "free_surface interface lost"
 
 PAPER = ("Pu, J. H., Huang, Y., Shao, S. and Hussain, K. (2016): Three-Gorges Dam fine "

@@ -29,8 +29,7 @@ import scipy.sparse.linalg as spla
 from numba import njit, prange
 
 from .amg import Hierarchy
-
-KIND_FLUID, KIND_WALL, KIND_DUMMY = 0, 1, 2
+from .geometry import KIND_DUMMY
 
 
 class PressureSolveError(RuntimeError):

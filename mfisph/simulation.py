@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from . import __version__
+from ._version import __version__
 from .integrator import PHASES, Diagnostics, Divergence, Model
 from .output import TrajectoryWriter, partial_path
 from .pressure import PressureSolveError

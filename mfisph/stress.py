@@ -17,8 +17,8 @@ import netCDF4
 import numpy as np
 
 from .analysis import energy_budget, fluid_volumes
-from .bench import write_rows
 from .output import open_trajectory, partial_path
+from .tables import write_rows
 
 
 def classify(path, still=False, depth=0.25):

@@ -15,8 +15,8 @@ import math
 import numpy as np
 
 from .analysis import head_speed, theory_head_speed
-from .bench import write_rows
 from .output import open_trajectory
+from .tables import write_rows
 from .theory import G, lock_exchange_fronts
 
 

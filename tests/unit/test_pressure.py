@@ -8,11 +8,12 @@ from conftest import SCENES
 
 from mfisph import load_scene
 from mfisph.amg import Hierarchy
+from mfisph.geometry import KIND_DUMMY
 from mfisph.integrator import Model
 from mfisph.kernels import KERNELS
 from mfisph.neighbours import find_neighbours
 from mfisph.operators import pair_geometry
-from mfisph.pressure import KIND_DUMMY, PressureSolver, assemble
+from mfisph.pressure import PressureSolver, assemble
 
 
 def _system(dx=0.02, source=None, surface_rows=()):
