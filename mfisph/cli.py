@@ -148,12 +148,9 @@ def build_parser():
     pi = sub.add_parser("info", help="particle counts of a scene at a given dx")
     pi.add_argument("scene")
     pi.add_argument("--dx", type=float)
-    try:
-        from . import analysis_cli
+    from . import analysis_cli
 
-        analysis_cli.add_commands(sub)
-    except ImportError:
-        pass
+    analysis_cli.add_commands(sub)
     return p
 
 
