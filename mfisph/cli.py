@@ -11,13 +11,16 @@ import json
 import sys
 from pathlib import Path
 
+from .defaults import SMAGORINSKY_CS
+
 
 def _add_run(sub):
     p = sub.add_parser("run", help="run a scene and write its CF trajectory NetCDF")
     p.add_argument("scene", help="scene YAML file (see config/scenes/)")
     p.add_argument("--dx", type=float, help="particle spacing, m (default: the scene's)")
     p.add_argument("--turbulence", choices=("on", "off"),
-                   help="SPS turbulence on (Cs from the scene, else 0.1) or off (Cs = 0)")
+                   help=f"SPS turbulence on (Cs from the scene, else {SMAGORINSKY_CS}) or off "
+                        "(Cs = 0)")
     p.add_argument("--t-end", type=float, help="end time, s (default: the scene's)")
     p.add_argument("--out", required=True, help="output NetCDF file")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",

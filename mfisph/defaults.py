@@ -183,3 +183,7 @@ CHOICES = {
 
 NU_WATER = 1.0e-6
 """Laminar kinematic viscosity of water, m^2/s (used to normalise nu_t, paper Fig 4)."""
+
+SMAGORINSKY_CS = 0.1
+"""Smagorinsky constant C_s of the SPS closure (paper eq 15: 0.1; the paper found no tangible
+difference between 0.1 and 0.2). A scene's ``turbulence: {cs}`` overrides it."""

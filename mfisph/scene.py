@@ -18,7 +18,7 @@ import jsonschema
 import numpy as np
 import yaml
 
-from .defaults import CHOICES, Numerics
+from .defaults import CHOICES, SMAGORINSKY_CS, Numerics
 
 
 class SceneError(ValueError):
@@ -146,7 +146,7 @@ class Scene:
     gravity: tuple = (0.0, -9.81)
     free_surface: bool = True
     turbulence_model: str = "sps"
-    cs: float = 0.1
+    cs: float = SMAGORINSKY_CS
     dx: float = 0.01
     description: str = ""
     numerics: Numerics = field(default_factory=Numerics)
@@ -186,7 +186,7 @@ class Scene:
             elif turbulence == "on":
                 changes["turbulence_model"] = "sps"
                 if self.cs == 0.0:
-                    changes["cs"] = 0.1
+                    changes["cs"] = SMAGORINSKY_CS
             else:
                 raise SceneError(f"turbulence must be 'on' or 'off', got {turbulence!r}")
         new = dataclasses.replace(self, **changes)
@@ -304,7 +304,7 @@ def scene_from_dict(data: dict, source: str = "<dict>") -> Scene:
     if model not in ("sps", "none"):
         raise SceneError(f"{source}: turbulence.model: unknown turbulence model {model!r} "
                          "(known: sps, none)")
-    cs = float(turb.get("cs", 0.1))
+    cs = float(turb.get("cs", SMAGORINSKY_CS))
     if not math.isfinite(cs) or cs < 0:
         raise SceneError(f"{source}: turbulence.cs must be >= 0 and finite, got {cs}")
     g = tuple(_finite(c, "gravity") for c in data.get("gravity", (0.0, -9.81)))

@@ -9,7 +9,7 @@ from __future__ import annotations
 import re
 from dataclasses import fields
 
-from .defaults import Numerics
+from .defaults import SMAGORINSKY_CS, Numerics
 from .scene import SCENE_SCHEMA
 
 KEYS = [
@@ -26,7 +26,7 @@ KEYS = [
      "required", "solid walls; a polygon closes (last vertex = first); optional `name`"),
     ("blocks", "list of {fluid, box or polygon}", "m", "required",
      "where each fluid starts; blocks must not overlap each other or a wall"),
-    ("turbulence", "{model: sps or none, cs}", "", "{model: sps, cs: 0.1}",
+    ("turbulence", "{model: sps or none, cs}", "", f"{{model: sps, cs: {SMAGORINSKY_CS}}}",
      "SPS Smagorinsky closure (paper eq 14-15); cs = 0 switches it off"),
     ("time", "{end, output_interval, snapshots}", "s", "end required; interval end/50",
      "end time, frame interval, extra output times (the figures' snapshots)"),

@@ -63,16 +63,16 @@ class SPSClosure:
     Parameters
     ----------
     cs : float
-        Smagorinsky constant (paper: 0.1).
+        Smagorinsky constant (default :data:`mfisph.defaults.SMAGORINSKY_CS`).
     c_i : float
-        Yoshizawa constant for the isotropic part K (SPHysics: 0.0066).
+        Yoshizawa constant for the isotropic part K (:attr:`Numerics.c_i`).
     dx : float
         Filter width Delta X = the initial particle spacing, m (paper eq 15).
     """
 
-    cs: float = 0.1
-    c_i: float = 0.0066
-    dx: float = 0.01
+    cs: float
+    c_i: float
+    dx: float
     name: str = "sps"
     active: bool = True
 
