@@ -8,11 +8,17 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from .geometry import Kind
 from .kernels import KERNELS, kernel_w
 
 HEAD_WINDOW = (0.3, 1.0)
 """Fit window of the dense front's head speed, s: after the release's acceleration (a few
 sqrt(H/g') ~ 0.3 s) and before the front feels the far wall (references.md section 2)."""
+
+
+def fluid_mask(ds):
+    """The fluid particles of a trajectory (``kind`` = :attr:`Kind.FLUID`)."""
+    return ds["kind"].values == Kind.FLUID
 
 
 def bottom_front(x, y, fluid_mask, heavy_mask, dx):
@@ -40,7 +46,7 @@ def front_series(ds, heavy=0):
     """:func:`bottom_front` at every output time, m (``heavy``: the dense fluid's index)."""
     kind = ds["kind"].values
     fluid = ds["fluid"].values
-    isf = kind == 0
+    isf = kind == Kind.FLUID
     dx = float(ds.attrs["dx"])
     xs, ys = ds["x"].values, ds["y"].values
     return np.array([bottom_front(xs[k], ys[k], isf, isf & (fluid == heavy), dx)
@@ -58,7 +64,7 @@ def head_speed(ds, heavy=0, window=HEAD_WINDOW):
     :data:`FAR_WALL_FRACTION` of the tank length), m/s; NaN with fewer than 3 frames."""
     t = ds["time"].values
     xf = front_series(ds, heavy)
-    isf = ds["kind"].values == 0
+    isf = fluid_mask(ds)
     half = 0.5 * float(ds.attrs["dx"])
     x0 = float(ds["x"].values[0][isf].min()) - half  # the fluid's starting extent
     x1 = float(ds["x"].values[0][isf].max()) + half
@@ -75,7 +81,7 @@ def theory_head_speed(ds, heavy=0):
     from .theory import dense_front_speed
 
     dens = np.atleast_1d(ds.attrs["fluid_densities"]).astype(float)
-    isf = ds["kind"].values == 0
+    isf = fluid_mask(ds)
     depth = float(ds["y"].values[0][isf].max()) + 0.5 * float(ds.attrs["dx"])
     g = float(np.hypot(*np.atleast_1d(ds.attrs["gravity"]).astype(float)))
     return dense_front_speed(float(dens[heavy]), float(dens.min()), depth, g)
@@ -107,7 +113,7 @@ def column_profile(x, y, select, edges, dx):
 
 def heavy_thickness(x, y, fluid, kind, heavy, edges, dx):
     """Heavy-fluid thickness along x: area of heavy particles in the bin / bin width, m."""
-    m = (kind == 0) & (fluid == heavy)
+    m = (kind == Kind.FLUID) & (fluid == heavy)
     counts, _ = np.histogram(x[m], bins=edges)
     return counts * dx * dx / np.diff(edges)
 
@@ -130,7 +136,7 @@ def fluid_volumes(ds):
     for k in range(xs.shape[0]):
         inside = (xs[k] >= x0) & (xs[k] <= x1) & (ys[k] >= y0) & (ys[k] <= y1)
         for f in range(nfl):
-            out[k, f] = np.count_nonzero((kind == 0) & (fluid == f) & inside) * dx * dx
+            out[k, f] = np.count_nonzero((kind == Kind.FLUID) & (fluid == f) & inside) * dx * dx
     return out
 
 
@@ -183,7 +189,7 @@ def energy_budget(ds, g=9.81):
     fl = ds["fluid"].values
     kind = ds["kind"].values
     dens = np.asarray(ds.attrs["fluid_densities"], dtype=float).ravel()
-    m = kind == 0
+    m = kind == Kind.FLUID
     mass = dens[fl[m]] * dx * dx
     u, v, y = ds["u"].values[:, m], ds["v"].values[:, m], ds["y"].values[:, m]
     ek = 0.5 * (mass * (u * u + v * v)).sum(axis=1)
@@ -195,7 +201,7 @@ def energy_budget(ds, g=9.81):
 __all__ = [
     "bottom_front", "front_series", "head_speed", "frame_index", "front", "interface", "grid",
     "theory_head_speed", "column_profile", "heavy_thickness", "fluid_volumes", "grid_fields",
-    "energy_budget", "HEAD_WINDOW",
+    "energy_budget", "fluid_mask", "HEAD_WINDOW",
 ]
 
 

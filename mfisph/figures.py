@@ -15,7 +15,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
 
-from .analysis import frame_index  # noqa: E402
+from .analysis import fluid_mask, frame_index  # noqa: E402
 from .output import open_trajectory  # noqa: E402
 
 FLUID_COLOURS = ["#0072B2", "#E69F00", "#009E73", "#CC79A7", "#56B4E9"]
@@ -54,7 +54,7 @@ def _walls(ax, ds, k=0):
 def _tank(ax, ds, ymax=None):
     ax.set_aspect("equal")
     ax.set_xlim(float(ds.attrs["tank_xmin"]), float(ds.attrs["tank_xmax"]))
-    fy = ds["y"].values[0][ds["kind"].values == 0]
+    fy = ds["y"].values[0][fluid_mask(ds)]
     ax.set_ylim(float(ds.attrs["tank_ymin"]) * 0.3, ymax or float(fy.max()) * 1.35)
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
@@ -177,7 +177,7 @@ def fig_eddy_viscosity(field_file, profile_file, out, times=(1.08, 2.155)):
 
 
 def _particles(ax, ds, k, size=2.0):
-    m = ds["kind"].values == 0
+    m = fluid_mask(ds)
     fl = ds["fluid"].values[m]
     names = ds["fluid"].attrs["flag_meanings"].split()[1:]
     dens = np.atleast_1d(ds.attrs.get("fluid_densities", [np.nan] * len(names)))
@@ -220,7 +220,7 @@ def fig_ramp_setup(traj, out):
     solid = ds["kind"].values > 0
     ax.scatter(ds["x"].values[0][solid], ds["y"].values[0][solid], s=1.2, c="0.35", lw=0,
                marker="s", label="walls (solid particles)")
-    m = ds["kind"].values == 0
+    m = fluid_mask(ds)
     x0, y0 = ds["x"].values[0][m], ds["y"].values[0][m]
     _particles(ax, ds, 0, size=1.5)
     _tank(ax, ds, ymax=0.7)

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .analysis import column_profile
+from .analysis import column_profile, fluid_mask
 from .output import open_trajectory, partial_path
 from .reference_data import KOSHIZUKA_OKA_1996, MARTIN_MOYCE_1952
 from .tables import write_rows
@@ -37,7 +37,7 @@ def _open(path):
 
 
 def _fluid(ds):
-    m = ds["kind"].values == 0
+    m = fluid_mask(ds)
     if "flags" in ds:
         return m, (ds["flags"].values[:, m] & 4) > 0
     return m, np.zeros((ds.sizes["time"], int(m.sum())), dtype=bool)
@@ -107,7 +107,7 @@ class DamBreak:
             if not finished:
                 label += f" (stopped at T = {T[-1]:.2f})"
             ax.plot(T, Z, lw=1.4, label=label)
-            fluid = ds["kind"].values == 0
+            fluid = fluid_mask(ds)
             walls = (ds["kind"].values == 1) & (ds["y"].values[0] > 0) \
                 & (ds["x"].values[0] > ds["x"].values[0][fluid].max())
             if walls.any():

@@ -17,6 +17,7 @@ from ._version import __version__
 from .analysis import (
     column_profile,
     energy_budget,
+    fluid_mask,
     frame_index,
     front_series,
     grid_fields,
@@ -25,6 +26,7 @@ from .analysis import (
     theory_head_speed,
 )
 from .defaults import NU_WATER
+from .geometry import Kind
 from .output import TIME_UNITS, open_trajectory
 
 RHO_W = 1000.0
@@ -141,7 +143,7 @@ def profiles_dataset(ds, times=None, heavy=0, bins=None) -> xr.Dataset:
     ``times`` (s; default the scene's snapshots), in bins of whole lattice columns
     (:func:`_column_edges`) unless ``bins`` is given."""
     dx = float(ds.attrs["dx"])
-    fluid_x = ds["x"].values[0][ds["kind"].values == 0]
+    fluid_x = ds["x"].values[0][fluid_mask(ds)]
     lo, hi = float(fluid_x.min()) - 0.5 * dx, float(fluid_x.max()) + 0.5 * dx
     edges = _column_edges(lo, hi, dx) if bins is None else np.linspace(lo, hi, bins + 1)
     nb = len(edges) - 1
@@ -154,7 +156,7 @@ def profiles_dataset(ds, times=None, heavy=0, bins=None) -> xr.Dataset:
     for i, k in enumerate(ks):
         x, y = ds["x"].values[k], ds["y"].values[k]
         thick[i] = heavy_thickness(x, y, fl, kind, heavy, edges, dx)
-        surf[i] = column_profile(x, y, kind == 0, edges, dx)
+        surf[i] = column_profile(x, y, kind == Kind.FLUID, edges, dx)
     res = xr.Dataset(
         {"interface_height": (("time", "x"), thick,
                               {"long_name": "heavy-fluid thickness (area of heavy particles "
@@ -182,7 +184,7 @@ def fields_dataset(ds, times=None, cell=None) -> xr.Dataset:
     dx = float(ds.attrs["dx"])
     h = float(ds.attrs["h"])
     cell = cell or dx
-    m0 = ds["kind"].values == 0
+    m0 = fluid_mask(ds)
     fx = ds["x"].values[0][m0]
     fy = ds["y"].values[0][m0]
     xa, xb = float(fx.min()) - 0.5 * dx, float(fx.max()) + 0.5 * dx

@@ -16,7 +16,7 @@ from pathlib import Path
 import netCDF4
 import numpy as np
 
-from .analysis import energy_budget, fluid_volumes
+from .analysis import energy_budget, fluid_mask, fluid_volumes
 from .output import open_trajectory, partial_path
 from .tables import write_rows
 
@@ -45,7 +45,7 @@ def classify(path, still=False, depth=0.25):
     ek, ep, lost = energy_budget(ds)
     scale = max(-ep.min(), 1000 * 9.81 * depth ** 2 / 2 * 0.01 if still else 0, 1e-9)
     row["energy_excess"] = float((ek + ep).max() / scale)
-    m = ds["kind"].values == 0
+    m = fluid_mask(ds)
     sp = np.hypot(ds["u"].values[-1, m], ds["v"].values[-1, m])
     row["max_speed_end"] = float(sp.max())
     ok = row["finished"] and row["volume_change"] <= 0.01 and row["energy_excess"] <= 0.01

@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from .analysis import head_speed, theory_head_speed
+from .analysis import fluid_mask, head_speed, theory_head_speed
 from .output import open_trajectory
 from .tables import write_rows
 from .theory import G, lock_exchange_fronts
@@ -24,7 +24,7 @@ def _run_row(path):
     ds = open_trajectory(path)
     dens = np.atleast_1d(ds.attrs["fluid_densities"]).astype(float)
     rho_h, rho_l = float(dens[0]), float(dens.min())
-    isf = ds["kind"].values == 0
+    isf = fluid_mask(ds)
     heavy = isf & (ds["fluid"].values == 0)
     dx = float(ds.attrs["dx"])
     x0 = ds["x"].values[0]
