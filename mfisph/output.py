@@ -99,6 +99,7 @@ class TrajectoryWriter:
         t.long_name = "simulated time since release"
         t.units = TIME_UNITS
         t.calendar = "standard"
+        t.units_metadata = "leap_seconds: none"
         t.axis = "T"
         pid = ds.createVariable("particle", "i4", ("particle",))
         pid.cf_role = "trajectory_id"

@@ -54,6 +54,7 @@ def _time_coord(t):
     return xr.DataArray(np.asarray(t, dtype=float), dims="time",
                         attrs={"standard_name": "time", "units": TIME_UNITS,
                                "calendar": "standard", "axis": "T",
+                               "units_metadata": "leap_seconds: none",
                                "long_name": "simulated time since release"})
 
 
@@ -68,6 +69,8 @@ def _identify(res: xr.Dataset, src: xr.Dataset, traj) -> xr.Dataset:
         dx=xr.DataArray(float(src.attrs["dx"]),
                         attrs={"long_name": "particle spacing", "units": "m"}),
         turbulence=xr.DataArray(turb, attrs={"long_name": "SPS turbulence closure on/off"}))
+    if res.attrs.get("featureType") == "timeSeries":
+        res["run"].attrs["cf_role"] = "timeseries_id"  # CF 9: the one series' identifier
     res.attrs["run_fingerprint"] = src.attrs.get("run_fingerprint", "")
     return res
 
@@ -110,9 +113,12 @@ def front_dataset(ds, heavy=0) -> xr.Dataset:
     xf = front_series(ds, heavy=heavy)
     res = xr.Dataset(
         {"front_x": ("time", xf, {"long_name": "dense-front position on the bed (heavy "
-                                  "fraction 0.5 of the particles below 2 dx)", "units": "m",
-                                  "standard_name": "projection_x_coordinate"})},
-        coords={"time": _time_coord(ds["time"].values)},
+                                  "fraction 0.5 of the particles below 2 dx)", "units": "m"})},
+        coords={"time": _time_coord(ds["time"].values),
+                # where the series is measured: on the bed (CF 9: a timeSeries is located)
+                "y": ((), 0.0, {"standard_name": "projection_y_coordinate", "units": "m",
+                                "axis": "Y", "long_name": "height of the bed, where the "
+                                "front is measured"})},
         attrs=_attrs(ds, "Dense-front position of an mfisph run") | {
             "featureType": "timeSeries",
             "head_speed_m_s": head_speed(ds, heavy),

@@ -48,8 +48,9 @@ def test_cf_checker_passes(short_run, tmp_path):
 
     data = json.loads(report.read_text())
     res = data["cf:1.11"]
-    high = [m for m in res.get("high_priorities", []) if m.get("value", [1, 1])[0] <
-            m.get("value", [1, 1])[1]]
+    # no error and no warning (the "normal" criteria: high and medium priorities)
+    high = [m for m in res.get("high_priorities", []) + res.get("medium_priorities", [])
+            if m.get("value", [1, 1])[0] < m.get("value", [1, 1])[1]]
     assert not high, [m["name"] + ": " + "; ".join(m["msgs"]) for m in high]
 
 
