@@ -232,9 +232,9 @@ def fields_dataset(ds, times=None, cell=None) -> xr.Dataset:
         vars_,
         coords={"time": _time_coord(np.asarray(ds["time"].values)[ks]),
                 "x": ("x", xc, {"standard_name": "projection_x_coordinate", "units": "m",
-                                "axis": "X"}),
+                                "axis": "X", "long_name": "x"}),
                 "y": ("y", yc, {"standard_name": "projection_y_coordinate", "units": "m",
-                                "axis": "Y"})},
+                                "axis": "Y", "long_name": "y"})},
         attrs=_attrs(ds, "Particle fields of an mfisph run interpolated to a grid")
         | {"grid_cell_m": cell, "interpolation": "Shepard-normalised SPH sum with the "
            "solver's kernel; cells with kernel sum < 0.5 are outside the fluid (NaN)"})

@@ -64,8 +64,12 @@ def test_notebook_executes_on_ci_outputs(pipeline):
     os.environ["MFISPH_RESULTS"] = str(pipeline)
     NotebookClient(nb, timeout=600, kernel_name="python3",
                    resources={"metadata": {"path": str(ROOT)}}).execute()
-    outputs = "".join(o.get("text", "") for c in nb.cells for o in c.get("outputs", []))
-    assert "front speed" in outputs
+    outputs = [o for c in nb.cells for o in c.get("outputs", [])]
+    text = "".join(o.get("text", "") for o in outputs)
+    assert "front speed (0.3-1.0 s)" in text
+    # the plots render when executed (three figure cells, each an image output)
+    images = [o for o in outputs if "image/png" in o.get("data", {})]
+    assert len(images) >= 3
 
 
 def test_validation_table_against_two_layer_theory(pipeline):
