@@ -43,6 +43,18 @@ def _fluid(ds):
     return m, np.zeros((ds.sizes["time"], int(m.sum())), dtype=bool)
 
 
+def _finish(fig, ax, out, xlabel, ylabel, title):
+    """Labels, grid, the legend beside the axes, and the PNG."""
+    from .figures import save
+
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize=9)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    save(fig, out, pdf=False)
+
+
 class DamBreak:
     """Surge front z (m): the furthest fluid particle of the bottom two rows (y < 2 dx), plus
     dx/2, from the left wall; scaled Z = z/a, T = t sqrt(2 g/a), a the column width."""
@@ -94,8 +106,6 @@ class DamBreak:
     def plot(self, paths, out):
         import matplotlib.pyplot as plt
 
-        from .figures import save
-
         fig, ax = plt.subplots(figsize=(6.4, 4.2))
         tmax = 0.0
         far = None
@@ -126,12 +136,8 @@ class DamBreak:
                         fontsize=8, color="0.3")
         ax.set_xlim(0, max(tmax, 4.0))
         ax.set_ylim(0.8, (far or 6.0) + 0.6)
-        ax.set_xlabel(r"$T = t\,\sqrt{2g/a}$")
-        ax.set_ylabel(r"surge front $Z = z/a$")
-        ax.set_title("dam break, square column (a = column width)", fontsize=9)
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
-        save(fig, out, pdf=False)
+        _finish(fig, ax, out, r"$T = t\,\sqrt{2g/a}$", r"surge front $Z = z/a$",
+                "dam break, square column (a = column width)")
 
 
 class StandingWave:
@@ -195,8 +201,6 @@ class StandingWave:
     def plot(self, paths, out):
         import matplotlib.pyplot as plt
 
-        from .figures import save
-
         fig, ax = plt.subplots(figsize=(6.8, 3.8))
         theory = None
         for p in sorted(paths, key=lambda q: -_open(q)[0].attrs["dx"]):
@@ -213,12 +217,8 @@ class StandingWave:
             tt = np.linspace(0, ax.get_xlim()[1], 400)
             ax.plot(tt, a0 * np.cos(2 * np.pi * tt), "k--", lw=0.8,
                     label=f"linear theory, period {theory:.3f} s")
-        ax.set_xlabel(r"$t / T_{\mathrm{theory}}$")
-        ax.set_ylabel(r"$\eta_{\mathrm{left}} - \eta_{\mathrm{right}}$ (m)")
-        ax.set_title("standing wave, first mode", fontsize=9)
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
-        save(fig, out, pdf=False)
+        _finish(fig, ax, out, r"$t / T_{\mathrm{theory}}$",
+                r"$\eta_{\mathrm{left}} - \eta_{\mathrm{right}}$ (m)", "standing wave, first mode")
 
 
 CASES = {"dam_break": DamBreak(), "standing_wave": StandingWave()}
