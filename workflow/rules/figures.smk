@@ -2,171 +2,50 @@ F = f"{RES}/figures"
 LOGF = f"{RES}/logs/figures"
 LT = times_of(FIG["reference"])
 RT = times_of(FIG["ramp"])
+REF = FIG["reference"]
+LOCK_RUNS = [r for r in RUNS if RUNS[r]["scene"] == "lock_exchange"]
+
+# One table for every figure rule: rule name -> (`mfisph figure` kind, output file, report
+# category, caption, inputs in the order the command takes them, snapshot times or None).
+FIGURES = {
+    "fig1": ("fig1", "fig1_interface_profiles.png", "Lock exchange", "fig1",
+             expand(f"{RES}/profiles/{{run}}.nc", run=FIG["resolutions"]), LT),
+    "fig2": ("fig2", "fig2_velocity_fields.png", "Lock exchange", "fig2",
+             expand(f"{RES}/fields/{{run}}.nc", run=FIG["resolutions"]), LT),
+    "fig3": ("fig3", "fig3_pressure.png", "Lock exchange", "fig3",
+             [f"{RES}/fields/{REF}.nc", f"{RES}/profiles/{REF}.nc"], LT),
+    "fig4": ("fig4", "fig4_eddy_viscosity.png", "Lock exchange", "fig4",
+             [f"{RES}/fields/{REF}.nc", f"{RES}/profiles/{REF}.nc"], LT),
+    "fig5": ("fig5", "fig5_no_turbulence.png", "Lock exchange", "fig5",
+             [traj(FIG["no_turbulence"]), f"{RES}/profiles/{REF}.nc"], LT),
+    "fig6": ("fig6", "fig6_ramp_setup.png", "Ramp", "fig6", [traj(FIG["ramp"])], None),
+    "fig7": ("fig7", "fig7_ramp_snapshots.png", "Ramp", "fig7", [traj(FIG["ramp"])], RT),
+    "fig8": ("fig8", "fig8_ramp_velocity.png", "Ramp", "fig8",
+             [f"{RES}/fields/{FIG['ramp']}.nc"], RT),
+    "front_figure": ("front", "front_position.png", "Beyond the paper", "front",
+                     expand(f"{RES}/front/{{run}}.nc", run=LOCK_RUNS), None),
+    "energy_figure": ("energy", "energy_budget.png", "Beyond the paper", "energy",
+                      expand(f"{RES}/energy/{{run}}.nc", run=FIG["resolutions"]), None),
+    "animation": ("animation", "lock_exchange.gif", "Beyond the paper", "animation",
+                  [traj(REF)], None),
+}
 
 
-rule fig1:
-    conda:
-        "../envs/mfisph.yaml"
-    input:
-        expand(f"{RES}/profiles/{{run}}.nc", run=FIG["resolutions"]),
-    output:
-        report(f"{F}/fig1_interface_profiles.png", caption="../report/fig1.rst",
-               category="Lock exchange"),
-    log:
-        f"{LOGF}/fig1.log",
-    params:
-        t=" ".join(map(str, LT)),
-    shell:
-        "mfisph figure fig1 {input} --times {params.t} --out {output} 2> {log}"
+for _name, (_kind, _file, _category, _caption, _inputs, _times) in FIGURES.items():
 
-
-rule fig2:
-    conda:
-        "../envs/mfisph.yaml"
-    input:
-        expand(f"{RES}/fields/{{run}}.nc", run=FIG["resolutions"]),
-    output:
-        report(f"{F}/fig2_velocity_fields.png", caption="../report/fig2.rst",
-               category="Lock exchange"),
-    log:
-        f"{LOGF}/fig2.log",
-    params:
-        t=" ".join(map(str, LT)),
-    shell:
-        "mfisph figure fig2 {input} --times {params.t} --out {output} 2> {log}"
-
-
-rule fig3:
-    conda:
-        "../envs/mfisph.yaml"
-    input:
-        fields=f"{RES}/fields/{FIG['reference']}.nc",
-        prof=f"{RES}/profiles/{FIG['reference']}.nc",
-    output:
-        report(f"{F}/fig3_pressure.png", caption="../report/fig3.rst", category="Lock exchange"),
-    log:
-        f"{LOGF}/fig3.log",
-    params:
-        t=" ".join(map(str, LT)),
-    shell:
-        "mfisph figure fig3 {input.fields} {input.prof} --times {params.t} --out {output} 2> {log}"
-
-
-rule fig4:
-    conda:
-        "../envs/mfisph.yaml"
-    input:
-        fields=f"{RES}/fields/{FIG['reference']}.nc",
-        prof=f"{RES}/profiles/{FIG['reference']}.nc",
-    output:
-        report(f"{F}/fig4_eddy_viscosity.png", caption="../report/fig4.rst",
-               category="Lock exchange"),
-    log:
-        f"{LOGF}/fig4.log",
-    params:
-        t=" ".join(map(str, LT)),
-    shell:
-        "mfisph figure fig4 {input.fields} {input.prof} --times {params.t} --out {output} 2> {log}"
-
-
-rule fig5:
-    conda:
-        "../envs/mfisph.yaml"
-    input:
-        off=traj(FIG["no_turbulence"]),
-        prof=f"{RES}/profiles/{FIG['reference']}.nc",
-    output:
-        report(f"{F}/fig5_no_turbulence.png", caption="../report/fig5.rst",
-               category="Lock exchange"),
-    log:
-        f"{LOGF}/fig5.log",
-    params:
-        t=" ".join(map(str, LT)),
-    shell:
-        "mfisph figure fig5 {input.off} {input.prof} --times {params.t} --out {output} 2> {log}"
-
-
-rule fig6:
-    conda:
-        "../envs/mfisph.yaml"
-    input:
-        traj(FIG["ramp"]),
-    output:
-        report(f"{F}/fig6_ramp_setup.png", caption="../report/fig6.rst", category="Ramp"),
-    log:
-        f"{LOGF}/fig6.log",
-    shell:
-        "mfisph figure fig6 {input} --out {output} 2> {log}"
-
-
-rule fig7:
-    conda:
-        "../envs/mfisph.yaml"
-    input:
-        traj(FIG["ramp"]),
-    output:
-        report(f"{F}/fig7_ramp_snapshots.png", caption="../report/fig7.rst", category="Ramp"),
-    log:
-        f"{LOGF}/fig7.log",
-    params:
-        t=" ".join(map(str, RT)),
-    shell:
-        "mfisph figure fig7 {input} --times {params.t} --out {output} 2> {log}"
-
-
-rule fig8:
-    conda:
-        "../envs/mfisph.yaml"
-    input:
-        f"{RES}/fields/{FIG['ramp']}.nc",
-    output:
-        report(f"{F}/fig8_ramp_velocity.png", caption="../report/fig8.rst", category="Ramp"),
-    log:
-        f"{LOGF}/fig8.log",
-    params:
-        t=" ".join(map(str, RT)),
-    shell:
-        "mfisph figure fig8 {input} --times {params.t} --out {output} 2> {log}"
-
-
-rule front_figure:
-    conda:
-        "../envs/mfisph.yaml"
-    input:
-        expand(f"{RES}/front/{{run}}.nc",
-               run=[r for r in RUNS if RUNS[r]["scene"] == "lock_exchange"]),
-    output:
-        report(f"{F}/front_position.png", caption="../report/front.rst",
-               category="Beyond the paper"),
-    log:
-        f"{LOGF}/front.log",
-    shell:
-        "mfisph figure front {input} --out {output} 2> {log}"
-
-
-rule energy_figure:
-    conda:
-        "../envs/mfisph.yaml"
-    input:
-        expand(f"{RES}/energy/{{run}}.nc", run=FIG["resolutions"]),
-    output:
-        report(f"{F}/energy_budget.png", caption="../report/energy.rst",
-               category="Beyond the paper"),
-    log:
-        f"{LOGF}/energy.log",
-    shell:
-        "mfisph figure energy {input} --out {output} 2> {log}"
-
-
-rule animation:
-    conda:
-        "../envs/mfisph.yaml"
-    input:
-        traj(FIG["reference"]),
-    output:
-        report(f"{F}/lock_exchange.gif", caption="../report/animation.rst",
-               category="Beyond the paper"),
-    log:
-        f"{LOGF}/animation.log",
-    shell:
-        "mfisph figure animation {input} --out {output} 2> {log}"
+    rule:
+        name:
+            _name
+        conda:
+            "../envs/mfisph.yaml"
+        input:
+            _inputs,
+        output:
+            report(f"{F}/{_file}", caption=f"../report/{_caption}.rst", category=_category),
+        log:
+            f"{LOGF}/{_caption}.log",
+        params:
+            kind=_kind,
+            times="" if _times is None else "--times " + " ".join(map(str, _times)),
+        shell:
+            "mfisph figure {params.kind} {input} {params.times} --out {output} 2> {log}"
