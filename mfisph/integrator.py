@@ -1,13 +1,17 @@
 """The two-step ISPH time step (paper eq 3-9) as a short list of named operations.
 
     predict      u* = u + (g + visc + SPS) dt,  r* = r + u* dt          (eq 4-5, 13-15)
-    densities    n* at r*, free-surface and wall densities              (eq 10, 4.2)
+    locate       neighbour list and pair geometry at r*
+    densities    n* at r*, wall densities, free surface                 (eq 10, 4.2)
     pressure     solve the unified PPE at r*                            (eq 7, 12, 4.1)
     correct      u(t+dt) = u* - grad P / rho dt                         (eq 8, 11)
-    move         r(t+dt) = r + (u + u(t+dt)) / 2 dt                     (eq 9)
+    move         r(t+dt) from the position update (eq 9), the source's density advanced,
+                 shifting, the wall guard, lost particles held
 
-:class:`Model` is built once from a scene; the scene decides which terms exist (turbulence,
-interface detection, free-surface detection) so the step itself has no scattered switches.
+:class:`Model` is built once from a scene: every option that changes what the step computes
+is resolved there into a term object of :mod:`mfisph.terms` (or a no-op variant), so the step
+itself has no switches. Each term owns its state; :meth:`Model.state_dict` and
+:meth:`Model.load_state` gather it for checkpoints.
 """
 
 from __future__ import annotations
@@ -17,32 +21,35 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-from numba import njit, prange
 
 from .defaults import Numerics
-from .geometry import KIND_DUMMY, KIND_FLUID, Particles, build_particles, solid_layers
+from .geometry import KIND_FLUID, Particles, build_particles, solid_cells, solid_layers
 from .kernels import KERNELS, kernel_w
+from .losses import Divergence, Losses
 from .neighbours import find_neighbours
-from .operators import (
-    fluid_solid_density,
-    number_density,
-    number_density_gradient,
-    pair_geometry,
-    pressure_acceleration,
-    shepard_fluid_density,
-    shifting_displacement,
-    velocity_divergence,
-    viscous_acceleration,
+from .operators import number_density, pair_geometry, shepard_fluid_density, viscous_acceleration
+from .pressure import PressureSolver
+from .terms import (
+    FLOORS,
+    CentralUpdate,
+    FickianShifting,
+    FreeSurface,
+    InterfaceFlags,
+    NoInterfaces,
+    NoShifting,
+    NoWallGuard,
+    PinnedLevel,
+    PressureEquation,
+    PressureGradient,
+    ProjectedUpdate,
+    WallGuard,
+    make_source,
 )
-from .pressure import PressureSolver, assemble
-from .surfaces import interface_flags, near_surface
 from .turbulence import make_closure
 
+__all__ = ["PHASES", "Diagnostics", "Divergence", "Model", "StepInfo"]
+
 PHASES = ("neighbours", "prediction", "ppe_assembly", "ppe_solve", "correction")
-
-
-class Divergence(RuntimeError):
-    """The run has gone unstable; the message names the simulated time, step and cause."""
 
 
 @dataclass
@@ -63,103 +70,20 @@ class Diagnostics:
     lost: np.ndarray | None = None
 
 
-@njit(cache=True, parallel=True)
-def _dummy_pressure(p, kind, parent):
-    """Dummies mirror their wall parent's pressure (Shao & Lo 2003)."""
-    for i in prange(p.shape[0]):
-        if kind[i] == KIND_DUMMY:
-            p[i] = p[parent[i]]
-
-
-class Losses:
-    """Fluid particles that left the domain (:meth:`~mfisph.scene.Scene.domain`).
-
-    A particle past a wall's outer face, below the bed or above the domain top is removed
-    from the flow: it stays where it left, at rest, with zero pressure, and no other particle
-    comes within its kernel support there (the domain ends at the walls' outer faces, two
-    or more solid rows from any fluid, and ``top_margin`` above the wall tops). Its
-    potential energy is frozen at the value it had, so removing it never adds energy. The
-    run stops only when a fluid has lost more than ``limit`` of its starting volume.
-    """
-
-    def __init__(self, particles, domain, limit, fluid_names):
-        nf = particles.nfluid
-        self.domain = domain
-        self.limit = limit
-        self.names = list(fluid_names)
-        self.fluid = particles.fluid[:nf].copy()
-        self.start = np.bincount(self.fluid, minlength=len(self.names))
-        self.lost = np.zeros(nf, dtype=bool)
-        self.x = np.zeros(nf)
-        self.y = np.zeros(nf)
-        self.dx = 0.0
-
-    def count(self) -> np.ndarray:
-        """Lost particles per fluid."""
-        return np.bincount(self.fluid[self.lost], minlength=len(self.names))
-
-    def remove_escaped(self, ps, t, step) -> list:
-        """Mark the fluid particles outside the domain as lost; one message per particle.
-
-        Raises :class:`Divergence` when a fluid's lost volume fraction exceeds the limit.
-        """
-        nf = ps.nfluid
-        xmin, ymin, xmax, ymax = self.domain
-        x, y = ps.x[:nf], ps.y[:nf]
-        out = ((x < xmin) | (x > xmax) | (y < ymin) | (y > ymax)) & ~self.lost
-        if not out.any():
-            return []
-        idx = np.flatnonzero(out)
-        self.lost[idx] = True
-        self.x[idx] = x[idx]
-        self.y[idx] = y[idx]
-        self.hold(ps)
-        counts = self.count()
-        frac = counts / np.maximum(self.start, 1)
-        msgs = [f"t = {t:.4f} s, step {step}: particle {i} ({self.names[self.fluid[i]]}) left "
-                f"the domain at ({x[i]:.3f}, {y[i]:.3f}) m and was removed "
-                f"({counts[self.fluid[i]]} lost, "
-                f"{100 * frac[self.fluid[i]]:.3g} % of its volume)" for i in idx]
-        worst = int(np.argmax(frac))
-        if frac[worst] > self.limit:
-            i = int(idx[-1])
-            raise Divergence(
-                f"t = {t:.4f} s, step {step}: fluid {self.names[worst]!r} has lost "
-                f"{100 * frac[worst]:.3g} % of its volume ({counts[worst]} particles), over "
-                f"the limit of {100 * self.limit:.3g} % (domain: lost_volume_limit); the "
-                f"last, particle {i}, left at ({x[i]:.3f}, {y[i]:.3f}) m (domain x "
-                f"{xmin:g}..{xmax:g}, y {ymin:g}..{ymax:g} m)")
-        return msgs
-
-    def hold(self, ps):
-        """Keep every lost particle where it left, at rest, at zero pressure."""
-        if not self.lost.any():
-            return
-        nf = ps.nfluid
-        ps.x[:nf][self.lost] = self.x[self.lost]
-        ps.y[:nf][self.lost] = self.y[self.lost]
-        ps.u[:nf][self.lost] = 0.0
-        ps.v[:nf][self.lost] = 0.0
-        ps.p[:nf][self.lost] = 0.0
-
-    def restore(self, lost, ps):
-        """Resume: the lost mask from a checkpoint (their frozen positions are the current)."""
-        nf = ps.nfluid
-        self.lost[:] = lost
-        self.x[:] = ps.x[:nf]
-        self.y[:] = ps.y[:nf]
-
-    def attrs(self) -> dict:
-        vol = self.count() * self.dx * self.dx
-        return {"n_lost_particles": [int(c) for c in self.count()],
-                "lost_volume_m2": [float(v) for v in vol],
-                "lost_volume_fraction": [float(c / max(s, 1))
-                                         for c, s in zip(self.count(), self.start)]}
+def rest_number_density(h_over_dx: float, dx: float, code: int) -> float:
+    """Full-support number density of the square lattice, 1/m^2: the rest state n0 of eq 7."""
+    h = h_over_dx * dx
+    reach = int(math.ceil(2 * h_over_dx)) + 1
+    n0 = 0.0
+    for i in range(-reach, reach + 1):
+        for j in range(-reach, reach + 1):
+            n0 += kernel_w(math.hypot(i * dx, j * dx), h, code)
+    return n0
 
 
 @dataclass
 class Model:
-    """Everything fixed for a run: particles, parameters, the chosen closure and solver."""
+    """Everything fixed for a run: particles, parameters and the terms of the step."""
 
     scene: object
     dx: float
@@ -167,14 +91,17 @@ class Model:
     particles: Particles
     h: float
     n0: float
-    closure: object
-    solver: PressureSolver
-    gravity: tuple
-    track_interfaces: bool
-    detect_surface: bool
-    row_particle: np.ndarray  # the PPE rows: every fluid and wall particle, fixed for a run
-    row_of: np.ndarray  # particle -> PPE row (-1 for dummies)
-    losses: Losses | None = None
+    closure: object  # SPS turbulence (eq 14-15) or none
+    surface: object  # FreeSurface | PinnedLevel
+    source: object  # ContinuitySource | DensitySource
+    ppe: PressureEquation
+    floor: object  # ClampEverywhere | ClampNearSurface | NoClamp
+    gradient: PressureGradient
+    position: object  # CentralUpdate | ProjectedUpdate
+    shifting: object  # FickianShifting | NoShifting
+    guard: object  # WallGuard | NoWallGuard
+    interfaces: object  # InterfaceFlags | NoInterfaces
+    losses: Losses
     steps_done: int = 0
     timers: dict = field(default_factory=lambda: dict.fromkeys(PHASES, 0.0))
 
@@ -189,43 +116,157 @@ class Model:
             ps.x[:nf] += rng.uniform(-1, 1, nf) * num.initial_jitter * dx
             ps.y[:nf] += rng.uniform(-1, 1, nf) * num.initial_jitter * dx
         h = num.h_over_dx * dx
-        code = KERNELS[num.kernel]
-        # Full-support number density of the square lattice: the rest state n0 of eq 7.
-        rng = int(math.ceil(2 * num.h_over_dx)) + 1
-        n0 = 0.0
-        for i in range(-rng, rng + 1):
-            for j in range(-rng, rng + 1):
-                n0 += kernel_w(math.hypot(i * dx, j * dx), h, code)
-        closure = make_closure(scene.turbulence_model, scene.cs, num.c_i, dx)
+        n0 = rest_number_density(num.h_over_dx, dx, KERNELS[num.kernel])
         solver = PressureSolver(num.ppe_solver, num.ppe_rtol, num.ppe_maxiter,
                                 num.ppe_rebuild_every)
-        row_particle = np.flatnonzero(ps.kind != KIND_DUMMY).astype(np.int64)
-        row_of = np.full(ps.n, -1, dtype=np.int64)
-        row_of[row_particle] = np.arange(row_particle.shape[0])
-        losses = Losses(ps, scene.domain(), scene.lost_volume_limit,
-                        [f.name for f in scene.fluids])
-        losses.dx = dx
-        return cls(scene=scene, dx=dx, numerics=num, particles=ps, h=h, n0=n0,
-                   closure=closure, solver=solver, gravity=tuple(scene.gravity),
-                   track_interfaces=len(scene.fluids) > 1, detect_surface=scene.free_surface,
-                   row_particle=row_particle, row_of=row_of, losses=losses)
+        densities = [f.density for f in scene.fluids]
+        return cls(
+            scene=scene, dx=dx, numerics=num, particles=ps, h=h, n0=n0,
+            closure=make_closure(scene.turbulence_model, scene.cs, num.c_i, dx),
+            surface=(FreeSurface(num.free_surface_threshold, n0) if scene.free_surface
+                     else PinnedLevel()),
+            source=make_source(num, n0, ps.n),
+            ppe=PressureEquation(ps, solver),
+            floor=FLOORS[num.pressure_floor](),
+            gradient=PressureGradient(num.pressure_gradient),
+            position=CentralUpdate() if num.position_update == "central" else ProjectedUpdate(),
+            shifting=FickianShifting(num.shifting, h) if num.shifting > 0.0 else NoShifting(),
+            guard=WallGuard(solid_cells(scene, dx)) if num.wall_guard else NoWallGuard(),
+            interfaces=(InterfaceFlags(densities, num.interface_tolerance)
+                        if len(scene.fluids) > 1 else NoInterfaces()),
+            losses=Losses(ps, scene.domain(), scene.lost_volume_limit,
+                          [f.name for f in scene.fluids], dx))
+
+    @property
+    def solver(self) -> PressureSolver:
+        return self.ppe.solver
+
+    @property
+    def wall_corrections(self) -> int:
+        """Fluid particles the wall guard has put back so far."""
+        return self.guard.corrections
 
     # -- the step -------------------------------------------------------------------------
+
+    def step(self, dt: float) -> tuple[StepInfo, Diagnostics]:
+        """Advance the particles by dt (s); returns the solve's figures and the diagnostics."""
+        diag = Diagnostics()
+        start = self.predict(dt, diag)
+        nb, geom = self.locate("neighbours")
+        n_star, mixed, surface = self.densities(nb, geom)
+        sol = self.solve_pressure(nb, geom, n_star, surface, dt)
+        self.correct(nb, geom, dt)
+        self.move(nb, geom, start, n_star, surface, dt)
+        self.diagnose(diag, n_star, mixed, surface)
+        self.steps_done += 1
+        return StepInfo(dt, sol.iterations, sol.residual), diag
+
+    def locate(self, phase):
+        """Neighbour list and pair geometry at the current positions."""
+        t0 = time.perf_counter()
+        ps, code = self.particles, KERNELS[self.numerics.kernel]
+        nb = find_neighbours(ps.x, ps.y, 2.0 * self.h)
+        geom = pair_geometry(ps.x, ps.y, *nb, self.h, code)
+        self.timers[phase] += time.perf_counter() - t0
+        return nb, geom
+
+    def predict(self, dt, diag):
+        """u* = u + (g + laminar viscosity (eq 13) + SPS stress (eq 14-15)) dt at r_t, and
+        r* = r + u* dt (eq 4-5). Returns the start-of-step (x, y, u, v) of the fluid."""
+        ps = self.particles
+        nf = ps.nfluid
+        gx, gy = self.scene.gravity
+        nb, geom = self.locate("neighbours")
+        t0 = time.perf_counter()
+        ax, ay = viscous_acceleration(*nb, *geom[:2], geom[3], ps.vol, ps.rho, ps.nu,
+                                      ps.u, ps.v, nf)
+        tx, ty, diag.nu_t = self.closure.acceleration(ps, nb, geom)
+        if tx is not None:
+            ax += tx
+            ay += ty
+        start = (ps.x[:nf].copy(), ps.y[:nf].copy(), ps.u[:nf].copy(), ps.v[:nf].copy())
+        x0, y0, u0, v0 = start
+        ps.u[:nf] = u0 + (ax + gx) * dt
+        ps.v[:nf] = v0 + (ay + gy) * dt
+        ps.x[:nf] = x0 + ps.u[:nf] * dt
+        ps.y[:nf] = y0 + ps.v[:nf] * dt
+        self.timers["prediction"] += time.perf_counter() - t0
+        return start
+
+    def densities(self, nb, geom):
+        """n* (eq 7), the Shepard mixed density (eq 10; the walls take the adjacent fluid's)
+        and the free surface (4.2) at r*."""
+        ps = self.particles
+        t0 = time.perf_counter()
+        w0 = kernel_w(0.0, self.h, KERNELS[self.numerics.kernel])
+        n_star = number_density(*nb, geom[2], w0)
+        is_fluid = ps.kind == KIND_FLUID
+        mixed = shepard_fluid_density(*nb, geom[2], w0, ps.rho0, is_fluid, ps.rho0.min())
+        ps.rho[ps.nfluid:] = mixed[ps.nfluid:]
+        surface = self.surface.detect(ps, nb, geom[2], w0, is_fluid)
+        self.timers["ppe_assembly"] += time.perf_counter() - t0
+        return n_star, mixed, surface
+
+    def solve_pressure(self, nb, geom, n_star, surface, dt):
+        """The unified PPE (eq 7, 12) on fluid and wall particles, P = 0 on the surface."""
+        ps = self.particles
+        t0 = time.perf_counter()
+        source = self.source.rhs(ps, nb, geom, n_star, dt)
+        system = self.ppe.assemble(ps, nb, geom, surface, source)
+        t1 = time.perf_counter()
+        self.timers["ppe_assembly"] += t1 - t0
+        sol = self.ppe.solve(ps, system, surface, self.steps_done)
+        self.floor.apply(ps.p, nb, surface)
+        self.ppe.mirror_dummies(ps)
+        self.timers["ppe_solve"] += time.perf_counter() - t1
+        return sol
+
+    def correct(self, nb, geom, dt):
+        """u(t+dt) = u* - (grad P / rho) dt at r* (eq 8, 11)."""
+        ps = self.particles
+        t0 = time.perf_counter()
+        pax, pay = self.gradient.acceleration(ps, nb, geom)
+        ps.u[:ps.nfluid] += pax * dt
+        ps.v[:ps.nfluid] += pay * dt
+        self.timers["correction"] += time.perf_counter() - t0
+
+    def move(self, nb, geom, start, n_star, surface, dt):
+        """Positions at t + dt, the source's density advanced, shifting, the wall guard."""
+        ps = self.particles
+        t0 = time.perf_counter()
+        self.position.move(ps, start, dt)
+        self.source.advance(ps, nb, geom, n_star, surface, dt)
+        self.shifting.apply(ps, nb, geom, surface, dt, self.source)
+        self.guard.apply(ps, start, self.source)
+        self.losses.hold(ps)
+        self.timers["correction"] += time.perf_counter() - t0
+
+    def diagnose(self, diag, n_star, mixed, surface):
+        ps = self.particles
+        nf = ps.nfluid
+        diag.lost = self.losses.lost
+        diag.density = ps.rho0[:nf] * n_star[:nf] / self.n0
+        diag.interface = self.interfaces.flags(mixed[:nf], ps.rho0[:nf])
+        diag.surface = surface[:nf]
+
+    # -- time step, checks, checkpoints ---------------------------------------------------
 
     def time_step(self, t_left: float) -> tuple[float, str]:
         """dt from the advective, viscous and body-force limits; returns (dt, binding limit)."""
         ps, num, h = self.particles, self.numerics, self.h
         nf = ps.nfluid
         speed2 = ps.u[:nf] ** 2 + ps.v[:nf] ** 2
-        if self._ballistic is not None and self._ballistic.any() and not self._ballistic.all():
+        ballistic = self.surface.ballistic
+        if ballistic is not None and ballistic.any() and not ballistic.all():
             # a particle with no fluid neighbour flies ballistically: it cannot make the
             # pressure solve unstable, so it does not set the step for all (spray)
-            speed2 = speed2[~self._ballistic]
+            speed2 = speed2[~ballistic]
         umax = float(np.sqrt(speed2.max())) if nf else 0.0
         nu_max = float(ps.nu[:nf].max()) if nf else 0.0
-        if self._nu_t is not None and len(self._nu_t):
-            nu_max += float(self._nu_t.max())
-        g = math.hypot(*self.gravity)
+        nu_t = self.closure.nu_t
+        if nu_t is not None and len(nu_t):
+            nu_max += float(nu_t.max())
+        g = math.hypot(*self.scene.gravity)
         limits = {"dt_max": num.dt_max}
         if umax > 0:
             limits["cfl"] = num.cfl * h / umax
@@ -241,226 +282,10 @@ class Model:
             return 0.5 * t_left, "output"
         return dt, name
 
-    _nu_t = None
-    _ballistic = None  # fluid particles with no fluid neighbour at the last step
-    _n_int = None
-
-    @property
-    def n_int(self):
-        """Number density integrated by continuity (ppe_source = "continuity"), 1/m^2."""
-        if self._n_int is None:
-            self._n_int = np.full(self.particles.n, self.n0)
-        return self._n_int
-
-    @n_int.setter
-    def n_int(self, value):
-        self._n_int = value
-
-    def step(self, dt: float) -> tuple[StepInfo, Diagnostics]:
-        ps, num = self.particles, self.numerics
-        nf = ps.nfluid
-        code = KERNELS[num.kernel]
-        radius = 2.0 * self.h
-        tm = self.timers
-        gx, gy = self.gravity
-
-        # predict (eq 4-5): gravity, laminar viscosity (eq 13), SPS stress (eq 14-15) at r_t
-        t0 = time.perf_counter()
-        nb = find_neighbours(ps.x, ps.y, radius)
-        geom = pair_geometry(ps.x, ps.y, *nb, self.h, code)
-        t1 = time.perf_counter()
-        tm["neighbours"] += t1 - t0
-        ax, ay = viscous_acceleration(*nb, *geom[:2], geom[3], ps.vol, ps.rho, ps.nu,
-                                      ps.u, ps.v, nf)
-        diag = Diagnostics()
-        if self.closure.active:
-            tx, ty, nu_t = self.closure.acceleration(ps, nb, geom)
-            ax += tx
-            ay += ty
-            diag.nu_t = nu_t
-            self._nu_t = nu_t
-        u0 = ps.u[:nf].copy()
-        v0 = ps.v[:nf].copy()
-        x0 = ps.x[:nf].copy()
-        y0 = ps.y[:nf].copy()
-        ps.u[:nf] = u0 + (ax + gx) * dt
-        ps.v[:nf] = v0 + (ay + gy) * dt
-        ps.x[:nf] = x0 + ps.u[:nf] * dt
-        ps.y[:nf] = y0 + ps.v[:nf] * dt
-        t2 = time.perf_counter()
-        tm["prediction"] += t2 - t1
-
-        # densities at r*
-        nb = find_neighbours(ps.x, ps.y, radius)
-        geom = pair_geometry(ps.x, ps.y, *nb, self.h, code)
-        w0 = kernel_w(0.0, self.h, code)
-        t3 = time.perf_counter()
-        tm["neighbours"] += t3 - t2
-        n_star = number_density(*nb, geom[2], w0)
-        is_fluid = ps.kind == KIND_FLUID
-        mixed = shepard_fluid_density(*nb, geom[2], w0, ps.rho0, is_fluid, ps.rho0.min())
-        ps.rho[nf:] = mixed[nf:]  # wall density = the adjacent fluid's (Shepard average)
-        if self.detect_surface:
-            n_fl, n_so = fluid_solid_density(*nb, geom[2], w0, is_fluid)
-            self._ballistic = n_fl[:nf] <= w0 * (1.0 + 1e-12)
-            fill = n_fl / np.maximum(self.n0 - n_so, 1e-3 * self.n0)
-            surface = fill < num.free_surface_threshold
-            surface[ps.kind == KIND_DUMMY] = False
-        else:
-            surface = np.zeros(ps.n, dtype=bool)
-            surface[int(np.argmax(np.where(is_fluid, ps.y, -np.inf)))] = True  # pin the level
-        source = self.ppe_source(nb, geom, n_star, dt)
-        indptr, indices, data, rhs = assemble(*nb, geom[3], ps.vol, ps.rho, ps.kind, ps.parent,
-                                         self.row_of, surface, source,
-                                         self.row_particle.shape[0], self.row_particle)
-        t4 = time.perf_counter()
-        tm["ppe_assembly"] += t4 - t3
-
-        # pressure (eq 7, 12): fluid and wall unknowns, P = 0 on the free surface
-        sol = self.solver.solve(indptr, indices, data, rhs, self.steps_done)
-        ps.p[:] = 0.0
-        ps.p[self.row_particle] = sol.p
-        ps.p[surface] = 0.0
-        if num.pressure_floor == "everywhere":
-            np.maximum(ps.p, 0.0, out=ps.p)
-        elif num.pressure_floor == "near_surface":
-            near = near_surface(*nb, surface)
-            ps.p[near & (ps.p < 0.0)] = 0.0
-        _dummy_pressure(ps.p, ps.kind, ps.parent)
-        t5 = time.perf_counter()
-        tm["ppe_solve"] += t5 - t4
-
-        # correct (eq 8, 11) at r*, then move with the central scheme (eq 9)
-        pax, pay = pressure_acceleration(
-            *nb, *geom[:2], geom[3], ps.vol, ps.rho, ps.p, nf,
-            num.pressure_gradient in ("volume_symmetric", "local_symmetric"),
-            num.pressure_gradient == "local_symmetric")
-        ps.u[:nf] += pax * dt
-        ps.v[:nf] += pay * dt
-        if num.position_update == "central":
-            ps.x[:nf] = x0 + 0.5 * (u0 + ps.u[:nf]) * dt
-            ps.y[:nf] = y0 + 0.5 * (v0 + ps.v[:nf]) * dt
-        else:  # the positions the PPE was solved for: r* + dt^2 a_p = r + u(t+dt) dt
-            ps.x[:nf] = x0 + ps.u[:nf] * dt
-            ps.y[:nf] = y0 + ps.v[:nf] * dt
-        if num.ppe_source == "continuity":
-            # integrate the density the PPE works on by continuity with the corrected velocity
-            vel_u, vel_v = ps.u.copy(), ps.v.copy()
-            vel_u[nf:] = 0.0
-            vel_v[nf:] = 0.0
-            div = velocity_divergence(*nb, *geom[:2], geom[3], ps.vol, vel_u, vel_v)
-            n_new = self.n_int * (1.0 - dt * div)
-            beta = num.density_reinit
-            if beta > 0.0:
-                # pull the integrated density towards the summed one where the support is
-                # full (no free-surface particle among the neighbours), so that integration
-                # errors cannot build up a spurious pressure over a long run
-                full = ~near_surface(*nb, surface)
-                n_new[full] += beta * (n_star[full] - n_new[full])
-            self.n_int = n_new
-            self.n_int[surface] = self.n0
-            self.n_int[ps.kind == KIND_DUMMY] = self.n0
-        if num.shifting > 0.0:
-            self.shift(nb, geom, surface, dt)
-        if num.wall_guard:
-            self.guard_walls(x0, y0)
-        self.losses.hold(ps)
-        diag.lost = self.losses.lost
-        diag.density = ps.rho0[:nf] * n_star[:nf] / self.n0
-        if self.track_interfaces:
-            diag.interface = interface_flags(mixed[:nf], ps.rho0[:nf],
-                                             [f.density for f in self.scene.fluids],
-                                             num.interface_tolerance)
-        diag.surface = surface[:nf]
-        tm["correction"] += time.perf_counter() - t5
-        self.steps_done += 1
-        return StepInfo(dt, sol.iterations, sol.residual), diag
-
-    wall_corrections = 0
-
-    def guard_walls(self, x0, y0):
-        """Put back any fluid particle whose step ended inside a wall.
-
-        A safety net, not part of the paper's scheme: the wall pressure should keep fluid
-        out, and does almost always; when a particle does enter a solid lattice cell
-        (:class:`~mfisph.geometry.SolidCells`: the wall as its particles make it, so a
-        slope is its staircase, whose faces lie dx/2 from the fluid rows), it returns to its
-        start-of-step position with zero velocity (an inelastic collision, as MPS codes do)
-        and the event is counted in the output attribute ``n_wall_corrections``. (Guarding
-        the exact polygon instead fired from the first step on the ramp, where the 45 degree
-        face runs through the first fluid row.)
-        """
-        ps = self.particles
-        nf = ps.nfluid
-        if self._solid is None:
-            from .geometry import solid_cells
-
-            self._solid = solid_cells(self.scene, self.dx)
-        inside = self._solid.contains(ps.x[:nf], ps.y[:nf])
-        if inside.any():
-            ps.x[:nf][inside] = x0[inside]
-            ps.y[:nf][inside] = y0[inside]
-            ps.u[:nf][inside] = 0.0
-            ps.v[:nf][inside] = 0.0
-            if self._n_int is not None:
-                # its integrated density recorded the crash into the wall; forget it, or the
-                # next solve pushes it back with a pressure spike
-                self._n_int[:nf][inside] = self.n0
-            self.wall_corrections += int(inside.sum())
-
-    _solid = None
-
-    def shift(self, nb, geom, surface, dt):
-        """Particle shifting (off in the paper; ``numerics.shifting`` = A > 0 switches it on).
-
-        Uses the neighbour list of r*; the displacements are a small fraction of dx, so the
-        list is still a good approximation at r(t+dt).
-        """
-        ps = self.particles
-        nf = ps.nfluid
-        umax = float(np.sqrt(ps.u[:nf] ** 2 + ps.v[:nf] ** 2).max()) if nf else 0.0
-        coef = self.numerics.shifting * self.h * umax * dt
-        sx, sy = shifting_displacement(*nb, *geom[:2], geom[3], ps.vol, nf, surface,
-                                       near_surface(*nb, surface), coef)
-        if self._n_int is not None:
-            # the integrated density moves with the particle: n(r + dr) = n + dr . grad n,
-            # with grad n_a = sum_b grad_a W_ab (shifting relocates particles; without this
-            # their density reads as compressed or expanded and the PPE inflates the fluid)
-            gnx, gny = number_density_gradient(*nb, geom[0], geom[1], geom[3], nf)
-            self._n_int[:nf] += sx * gnx + sy * gny
-        ps.x[:nf] += sx
-        ps.y[:nf] += sy
-
-    def ppe_source(self, nb, geom, n_star, dt):
-        """Right-hand side of eq 7, 1/s^2, for every particle.
-
-        ``density``: the paper's (n0 - n*)/(n0 dt^2) with n* the summed number density at
-        the predicted positions (only its compressive part with ``compression_only``).
-        ``continuity`` (default): the same density-invariant term, but with the number
-        density integrated by continuity (``n_int``) instead of summed, plus the divergence
-        of the predicted velocity: gamma (n0 - n_int)/(n0 dt^2) + (n_int/n0) div u*/dt. The
-        summed n* of a disordered or truncated support (n = 0.995 n0 on the second row
-        below the surface) reads as a density error no displacement can remove; n_int only
-        changes when the flow compresses.
-        """
-        ps, num = self.particles, self.numerics
-        if num.ppe_source == "continuity":
-            vel_u, vel_v = ps.u.copy(), ps.v.copy()
-            vel_u[ps.nfluid:] = 0.0
-            vel_v[ps.nfluid:] = 0.0
-            div = velocity_divergence(*nb, *geom[:2], geom[3], ps.vol, vel_u, vel_v)
-            n_int = self.n_int
-            return (num.density_relaxation * (self.n0 - n_int) / (self.n0 * dt * dt)
-                    + n_int * div / (self.n0 * dt))
-        dens = (self.n0 - n_star) / (self.n0 * dt * dt)
-        if num.compression_only:
-            dens = np.minimum(dens, 0.0)
-        return num.density_relaxation * dens
-
     def check(self, t: float, step: int) -> list:
         """Stop with :class:`Divergence` on NaN or runaway particles, or once a fluid has
         lost more than the scene's limit; remove particles that left the domain
-        (:class:`Losses`) and return one message for each."""
+        (:class:`~mfisph.losses.Losses`) and return one message for each."""
         ps = self.particles
         nf = ps.nfluid
         for name, arr in (("x", ps.x), ("y", ps.y), ("u", ps.u), ("v", ps.v), ("p", ps.p)):
@@ -472,6 +297,24 @@ class Model:
             raise Divergence(f"t = {t:.4f} s, step {step}: speed {speed:.3g} m/s exceeds "
                              f"max_speed = {self.numerics.max_speed} m/s")
         return msgs
+
+    def state_dict(self) -> dict:
+        """Everything beyond the particle fields that a resumed run needs to repeat the
+        uninterrupted one bitwise (arrays and ints; names as stored in checkpoints)."""
+        state = {}
+        for term in (self.closure, self.surface, self.source, self.ppe, self.losses):
+            state.update(term.state_dict())
+        state["wall_corrections"] = self.guard.corrections
+        state["steps_done"] = self.steps_done
+        return state
+
+    def load_state(self, state):
+        """Restore :meth:`state_dict` (after the particle fields have been restored)."""
+        for term in (self.closure, self.surface, self.source, self.ppe):
+            term.load_state(state)
+        self.losses.load_state(state, self.particles)
+        self.guard.corrections = int(state["wall_corrections"])
+        self.steps_done = int(state["steps_done"])
 
     @property
     def bounds(self):

@@ -116,18 +116,8 @@ def checkpoint_path(out) -> Path:
 def _save_checkpoint(path, model, t, step, frame, next_out, fingerprint, wall):
     ps = model.particles
     tmp = path.with_name(path.name + ".tmp")
-    nu_t = model._nu_t if model._nu_t is not None else np.zeros(0)
-    n_int = model._n_int if model._n_int is not None else np.zeros(0)
-    guess = model.solver.guess if model.solver.guess is not None else np.zeros(0)
-    ballistic = (model._ballistic if model._ballistic is not None
-                 else np.zeros(0, dtype=bool))
     with open(tmp, "wb") as fh:
-        np.savez(fh, x=ps.x, y=ps.y, u=ps.u, v=ps.v, p=ps.p, rho=ps.rho, nu_t=nu_t,
-                 ballistic=ballistic,
-                 n_int=n_int, ppe_guess=guess, wall_corrections=model.wall_corrections,
-                 lost=model.losses.lost,
-                 ppe_iterations=model.solver.total_iterations,
-                 ppe_rebuilds=model.solver.rebuilds,
+        np.savez(fh, x=ps.x, y=ps.y, u=ps.u, v=ps.v, p=ps.p, rho=ps.rho, **model.state_dict(),
                  t=t, step=step, frame=frame, next_out=next_out, wall=wall,
                  fingerprint=fingerprint, version=__version__)
         fh.flush()
@@ -212,20 +202,8 @@ def run(scene, out, *, progress=None, checkpoint_every=5.0, resume=True,
     if state is not None:
         for name in ("x", "y", "u", "v", "p", "rho"):
             getattr(ps, name)[:] = state[name]
-        if state["nu_t"].size:
-            model._nu_t = state["nu_t"].copy()
-        if state["n_int"].size:
-            model._n_int = state["n_int"].copy()
-        if state["ballistic"].size:
-            model._ballistic = state["ballistic"].copy()
-        if state["ppe_guess"].size:
-            model.solver.guess = state["ppe_guess"].copy()
-        model.wall_corrections = int(state["wall_corrections"])
-        model.losses.restore(state["lost"], ps)
-        model.solver.total_iterations = int(state["ppe_iterations"])
-        model.solver.rebuilds = int(state["ppe_rebuilds"])
+        model.load_state(state)
         t, step = float(state["t"]), int(state["step"])
-        model.steps_done = step
         k_out, wall_before = int(state["next_out"]), float(state["wall"])
         writer = TrajectoryWriter(out, ps, attrs, [f.name for f in scene.fluids], fields,
                                   resume_frames=int(state["frame"]))

@@ -7,7 +7,7 @@ stress, which enter the prediction step (eq 4) as an extra acceleration.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numba import njit, prange
@@ -44,19 +44,26 @@ def sps_stress(dudx, dudy, dvdx, dvdy, cs, c_i, dx):
     return nu_t, txx, txy, tyy
 
 
-@dataclass(frozen=True)
+@dataclass
 class NoClosure:
     """No turbulence model (the paper's Cs = 0 run). Contributes nothing, costs nothing."""
 
     name: str = "none"
     cs: float = 0.0
     active: bool = False
+    nu_t = None
 
     def acceleration(self, ps, nb, geom):
         return None, None, None
 
+    def state_dict(self) -> dict:
+        return {"nu_t": np.zeros(0)}
 
-@dataclass(frozen=True)
+    def load_state(self, state):
+        pass
+
+
+@dataclass
 class SPSClosure:
     """Smagorinsky SPS closure: eddy viscosity (eq 15) and stress (eq 14).
 
@@ -68,6 +75,9 @@ class SPSClosure:
         Yoshizawa constant for the isotropic part K (:attr:`Numerics.c_i`).
     dx : float
         Filter width Delta X = the initial particle spacing, m (paper eq 15).
+
+    ``nu_t`` holds the eddy viscosity of the latest step (m^2/s, fluid particles), which the
+    viscous time-step limit and the output read.
     """
 
     cs: float
@@ -75,6 +85,7 @@ class SPSClosure:
     dx: float
     name: str = "sps"
     active: bool = True
+    nu_t: np.ndarray | None = field(default=None, repr=False, compare=False)
 
     def acceleration(self, ps, nb, geom):
         """Return (ax, ay, nu_t) for the fluid particles at the current state."""
@@ -85,7 +96,15 @@ class SPSClosure:
         nu_t, txx, txy, tyy = sps_stress(*g, self.cs, self.c_i, self.dx)
         ax, ay = stress_divergence(offsets, nbr, rx, ry, dwr, ps.vol, ps.rho, txx, txy, tyy,
                                    nf, nf)
+        self.nu_t = nu_t
         return ax, ay, nu_t
+
+    def state_dict(self) -> dict:
+        return {"nu_t": self.nu_t if self.nu_t is not None else np.zeros(0)}
+
+    def load_state(self, state):
+        if state["nu_t"].size:
+            self.nu_t = state["nu_t"].copy()
 
 
 def make_closure(model: str, cs: float, c_i: float, dx: float):

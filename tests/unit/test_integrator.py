@@ -19,7 +19,7 @@ def test_a_ballistic_spray_particle_does_not_set_the_time_step():
     spray = int(np.argmax(ps.y[:ps.nfluid]))
     ps.x[spray], ps.y[spray] = 0.5, 0.38  # 0.1 m above the water: nobody in its support
     m.step(1e-3)
-    assert m._ballistic[spray] and m._ballistic.sum() == 1
+    assert m.surface.ballistic[spray] and m.surface.ballistic.sum() == 1
     ps.u[spray] = 5.0
     dt1, lim1 = m.time_step(1.0)
     assert abs(dt1 - dt0) < 0.2 * dt0, (dt0, dt1, lim1)

@@ -26,8 +26,8 @@ def _system(dx=0.02, source=None, surface_rows=()):
     src = rng.normal(size=ps.n) if source is None else source
     dirichlet = np.zeros(ps.n, dtype=bool)
     dirichlet[list(surface_rows)] = True
-    ip, ix, data, rhs = assemble(*nb, geom[3], ps.vol, ps.rho, ps.kind, ps.parent, m.row_of,
-                                 dirichlet, src, m.row_particle.shape[0], m.row_particle)
+    ip, ix, data, rhs = assemble(*nb, geom[3], ps.vol, ps.rho, ps.kind, ps.parent, m.ppe.row_of,
+                                 dirichlet, src, m.ppe.row_particle.shape[0], m.ppe.row_particle)
     A = sp.csr_matrix((data, ix, ip), shape=(rhs.shape[0],) * 2)
     return m, A, rhs, dirichlet
 
@@ -54,7 +54,7 @@ def test_csr_rows_sorted_unique_and_laplacian_annihilates_constants():
 
 def test_dirichlet_rows_hold_zero_and_decouple():
     m, A, rhs, dirichlet = _system(surface_rows=range(0, 40))
-    rows = m.row_of[np.flatnonzero(dirichlet)]
+    rows = m.ppe.row_of[np.flatnonzero(dirichlet)]
     for r in rows:
         cols = A.indices[A.indptr[r]:A.indptr[r + 1]]
         assert list(cols) == [r] and rhs[r] == 0.0
@@ -62,7 +62,7 @@ def test_dirichlet_rows_hold_zero_and_decouple():
     Acoo = A.tocoo()
     off_diag = Acoo.row != Acoo.col
     assert not np.isin(Acoo.col[off_diag], rows).any()
-    assert np.all(m.particles.kind[m.row_particle] != KIND_DUMMY)
+    assert np.all(m.particles.kind[m.ppe.row_particle] != KIND_DUMMY)
 
 
 @pytest.mark.parametrize("rtol", [1e-6, 1e-10])
