@@ -42,7 +42,7 @@ validate:
   t_end: 1.2
   heavy_density: [1050, 1100, 1300, 1600, 2000, 3000]
   scenes: [lock_exchange, lock_exchange_long_lock]
-# `snakemake -j2 gallery`: standard scenes against published data (mfisph/gallery.py),
+# `snakemake -j2 gallery`: standard scenes against published data (mfisph/studies/gallery.py),
 # scene -> the resolutions to run it at
 gallery:
   dam_break: [0.02, 0.01, 0.005]

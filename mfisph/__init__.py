@@ -11,11 +11,11 @@ Quick start::
     interface(ds, 1.08)["interface_height"]   # interface height along x, m
 """
 
-from ._version import __version__  # noqa: E402
-from .analysis import front, grid, interface  # noqa: E402
-from .output import open_trajectory  # noqa: E402
-from .scene import Scene, SceneError, load_scene  # noqa: E402
-from .simulation import RunFailed, run  # noqa: E402
+from mfisph._version import __version__  # noqa: E402
+from mfisph.analysis.measures import front, grid, interface  # noqa: E402
+from mfisph.case.scene import Scene, SceneError, load_scene  # noqa: E402
+from mfisph.io.trajectory import open_trajectory  # noqa: E402
+from mfisph.simulation.runner import RunFailed, run  # noqa: E402
 
 __all__ = ["Scene", "SceneError", "load_scene", "run", "RunFailed", "open_trajectory", "front",
            "grid", "interface", "__version__"]

@@ -20,7 +20,7 @@ class Numerics:
     Attributes
     ----------
     kernel : str
-        Smoothing kernel, a key of :data:`mfisph.kernels.KERNELS`. Default ``"wendland_c2"``
+        Smoothing kernel, a key of :data:`mfisph.physics.kernels.KERNELS`. Default ``"wendland_c2"``
         (2-D quintic Wendland): no pairing instability and a positive Fourier transform,
         which the density-invariant source needs on a square lattice.
     h_over_dx : float
@@ -49,7 +49,7 @@ class Numerics:
         eq-10 density differs from its own rest density by more than this fraction of the
         smallest density gap between the scene's fluids. Default 0.1.
     ppe_solver : str
-        ``"amg"`` (smoothed-aggregation AMG preconditioning BiCGSTAB, :mod:`mfisph.amg`) or
+        ``"amg"`` (smoothed-aggregation AMG preconditioning BiCGSTAB, :mod:`mfisph.ppe.amg`) or
         ``"direct"`` (SuperLU, for reference). Default ``"amg"``.
     ppe_rtol : float
         Relative residual ||b - A p|| / ||b|| (the true residual, not BiCGSTAB's recurrence)

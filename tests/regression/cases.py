@@ -23,14 +23,14 @@ CASES = {
 }
 ATOL = 1e-6
 """Largest allowed difference of a position (m) or velocity (m/s) from the stored state.
-The runs are deterministic (fixed reduction order, mfisph/amg.py) and the file stores float32,
+The runs are deterministic (fixed reduction order, mfisph/ppe/amg.py) and the file stores float32,
 whose last bit at 1 m is 6e-8 m; any change of the scheme moves particles by far more."""
 
 
 def final_state(case, workdir):
     """Run ``case`` and return its last frame (x, y, u, v, p of every particle)."""
     from mfisph import load_scene, run
-    from mfisph.output import open_trajectory
+    from mfisph.io.trajectory import open_trajectory
 
     scene, dx, turb, t_end = CASES[case]
     out = Path(workdir) / f"{case}.nc"

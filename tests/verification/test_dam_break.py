@@ -11,9 +11,9 @@ import pytest
 from conftest import SCENES
 
 from mfisph import load_scene, run
-from mfisph.gallery import DamBreak
-from mfisph.output import open_trajectory
-from mfisph.reference_data import MARTIN_MOYCE_1952
+from mfisph.io.trajectory import open_trajectory
+from mfisph.studies.gallery import DamBreak
+from mfisph.studies.reference_data import MARTIN_MOYCE_1952
 from mfisph.theory import ritter_front
 
 

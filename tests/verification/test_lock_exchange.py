@@ -1,7 +1,7 @@
 """Lock exchange at dx = 0.02 m (paper section 5), turbulence on and off, and 0.01 m.
 
 Known answers (references.md section 2): the dense front's head speed (bottom-row front,
-least squares over 0.3-1.0 s, :func:`mfisph.analysis.head_speed`) approaches the two-layer
+least squares over 0.3-1.0 s, :func:`mfisph.analysis.measures.head_speed`) approaches the two-layer
 non-Boussinesq estimate (:mod:`mfisph.theory`: 0.446 m/s for a 0.25 m deep tank) as dx
 shrinks, and the front reaches the far wall before 2.155 s. Volume of each fluid is
 conserved; no particle leaves the tank.
@@ -12,9 +12,9 @@ import pytest
 from conftest import SCENES
 
 from mfisph import load_scene, run
-from mfisph.analysis import fluid_volumes, front_series, head_speed, theory_head_speed
+from mfisph.analysis.measures import fluid_volumes, front_series, head_speed, theory_head_speed
 from mfisph.defaults import NU_WATER
-from mfisph.output import open_trajectory
+from mfisph.io.trajectory import open_trajectory
 
 
 @pytest.fixture(scope="module", params=["on", "off"])

@@ -10,7 +10,7 @@ import pytest
 from conftest import SCENES
 
 from mfisph import load_scene, run
-from mfisph.output import open_trajectory
+from mfisph.io.trajectory import open_trajectory
 
 G = 9.81
 

@@ -1,5 +1,5 @@
 # The gallery (`snakemake -j2 gallery`): standard scenes against published data or analytic
-# answers (mfisph/gallery.py), at the resolutions of config `gallery:`. A run that diverges
+# answers (mfisph/studies/gallery.py), at the resolutions of config `gallery:`. A run that diverges
 # is a result here: `mfisph run --allow-divergence` records it, and the table and the
 # case's figure say where it stopped.
 import os

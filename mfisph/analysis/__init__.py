@@ -1,0 +1,1 @@
+"""From trajectories to science: measures (front, grid, interface), CF products, figures."""

@@ -1,0 +1,5 @@
+"""The ``mfisph`` command line."""
+
+from mfisph.cli.main import main
+
+__all__ = ["main"]

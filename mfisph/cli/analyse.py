@@ -1,0 +1,178 @@
+"""``mfisph analyse ...`` and ``mfisph figure ...``: the thin commands the pipeline calls."""
+
+from __future__ import annotations
+
+
+def _analyse(args):
+    from mfisph.analysis import products
+
+    if args.what == "front":
+        products.make_front(args.traj, args.out)
+    elif args.what == "profiles":
+        products.make_profiles(args.traj, args.out, args.times)
+    elif args.what == "fields":
+        products.make_fields(args.traj, args.out, args.times, cell=args.cell)
+    elif args.what == "energy":
+        products.make_energy(args.traj, args.out)
+    return 0
+
+
+FIGURES = {
+    "fig1": ("fig_interface_profiles", "profile files"),
+    "fig2": ("fig_velocity_fields", "field files"),
+    "fig3": ("fig_pressure", "field file, profile file"),
+    "fig4": ("fig_eddy_viscosity", "field file, profile file"),
+    "fig5": ("fig_no_turbulence", "trajectory (off), profile file (on)"),
+    "fig6": ("fig_ramp_setup", "trajectory"),
+    "fig7": ("fig_ramp_snapshots", "trajectory"),
+    "fig8": ("fig_ramp_velocity", "field file"),
+    "front": ("fig_front", "front files"),
+    "energy": ("fig_energy", "energy files"),
+    "animation": ("animation", "trajectory"),
+}
+_LISTS = {"fig1", "fig2", "front", "energy"}
+
+
+def _figure(args):
+    import inspect
+
+    from mfisph.analysis import figures
+
+    fn = getattr(figures, FIGURES[args.name][0])
+    kw = {}
+    if args.times and "times" in inspect.signature(fn).parameters:
+        kw["times"] = tuple(args.times)
+    if args.name in _LISTS:
+        fn(args.inputs, args.out, **kw)
+    else:
+        fn(*args.inputs, args.out, **kw)
+    return 0
+
+
+def _bench(args):
+    import json
+    from pathlib import Path
+
+    from mfisph.studies import benchmark as bench
+
+    rows = bench.summarise(args.runs, args.reference, args.table, tuple(args.times))
+    bench.pareto_plot(rows, args.plot)
+    Path(args.summary).write_text(json.dumps(
+        {"observed_order_front": bench.observed_order(rows), "rows": rows}, indent=1))
+    return 0
+
+
+def _stress(args):
+    from mfisph.studies import stability as stress
+
+    stress.summarise(args.runs, args.table, args.plot)
+    return 0
+
+
+def _validate(args):
+    from mfisph.studies import validation
+
+    rows = validation.summarise(args.runs, args.table, args.plot)
+    for r in rows:
+        print(f"rho_l/rho_h = {r['density_ratio']:.3f}, lock {r['lock_length_m']:g} m: "
+              f"U = {r['head_speed']:.3f} m/s, theory {r['theory_speed']:.3f} "
+              f"({100 * r['error']:+.1f} %)")
+    return 0
+
+
+def _gallery(args):
+    from mfisph.studies import gallery
+
+    rows = gallery.summarise(args.runs, args.table, args.plots)
+    for r in rows:
+        status = "agrees" if r["agrees"] else "does not agree"
+        stop = "" if r["finished"] else f", stopped: {r['failure']}"
+        if r["case"] == "dam_break":
+            print(f"dam_break dx {r['dx']:g}: surge front vs Martin & Moyce "
+                  f"{r['errors_at_T']} -- {status}{stop}")
+        else:
+            print(f"standing_wave dx {r['dx']:g}: period {r['period_s']:.3f} s vs theory "
+                  f"{r['theory_period_s']:.3f} s ({100 * r['period_error']:+.1f} %), amplitude "
+                  f"lost per half period {100 * r['amplitude_loss_per_half_period']:.1f} %, "
+                  f"breakdown at t = {r['breakdown_t_s']:.2f} s -- {status}{stop}")
+    return 0
+
+
+def _skip(args):
+    from mfisph.studies import benchmark as bench
+
+    bench.skip_savings(args.scenes, args.out, dx=args.dx, t_end=args.t_end,
+                       repeats=args.repeats)
+    return 0
+
+
+def _scaling(args):
+    from mfisph.studies import benchmark as bench
+
+    rows, expo = bench.scaling(args.scene, args.out, args.plot, tuple(args.dx),
+                               warmup=args.warmup, steps=args.steps, repeats=args.repeats)
+    for r in rows:
+        print(f"dx {r['dx']:g}: N = {r['n_fluid']}, {r['ms_per_step_median']:.1f} ms/step, "
+              f"{r['particle_steps_per_s']:.3g} particle-steps/s")
+    print(f"per-step cost ~ N^{expo:.2f}")
+    return 0
+
+
+def add_commands(sub):
+    pc = sub.add_parser("scaling", help="per-step cost against particle count")
+    pc.add_argument("scene")
+    pc.add_argument("--out", required=True)
+    pc.add_argument("--plot", required=True)
+    pc.add_argument("--dx", type=float, nargs="+", default=[0.01, 0.0071, 0.005, 0.0035,
+                                                            0.0025])
+    pc.add_argument("--warmup", type=int, default=30)
+    pc.add_argument("--steps", type=int, default=40)
+    pc.add_argument("--repeats", type=int, default=3)
+    pc.set_defaults(handler=_scaling)
+    pk = sub.add_parser("skip-bench", help="what skipping unneeded terms saves, per step")
+    pk.add_argument("--scenes", default="config/scenes")
+    pk.add_argument("--out", required=True)
+    pk.add_argument("--dx", type=float, default=0.02)
+    pk.add_argument("--t-end", type=float, default=0.5)
+    pk.add_argument("--repeats", type=int, default=3)
+    pk.set_defaults(handler=_skip)
+    pv = sub.add_parser("validate", help="front Froude number against two-layer theory")
+    pv.add_argument("runs", nargs="+", help="lock-release trajectories")
+    pv.add_argument("--table", required=True)
+    pv.add_argument("--plot", required=True)
+    pv.set_defaults(handler=_validate)
+    pg = sub.add_parser("gallery", help="gallery runs against their references: table, "
+                                        "one figure per case")
+    pg.add_argument("runs", nargs="+", help="gallery run outputs (finished or .partial)")
+    pg.add_argument("--table", required=True)
+    pg.add_argument("--plots", required=True, help="folder for <case>.png")
+    pg.set_defaults(handler=_gallery)
+    ps = sub.add_parser("stress", help="classify stress runs: table and stability map")
+    ps.add_argument("runs", nargs="+", help="run outputs (finished or .partial)")
+    ps.add_argument("--table", required=True)
+    ps.add_argument("--plot", required=True)
+    ps.set_defaults(handler=_stress)
+    pb = sub.add_parser("bench", help="table and Pareto plot of run time against error")
+    pb.add_argument("runs", nargs="+")
+    pb.add_argument("--reference", required=True, help="the finest run")
+    pb.add_argument("--times", type=float, nargs="+", required=True,
+                    help="times at which fronts and profiles are compared, s")
+    pb.add_argument("--table", required=True)
+    pb.add_argument("--plot", required=True)
+    pb.add_argument("--summary", required=True)
+    pb.set_defaults(handler=_bench)
+    pa = sub.add_parser("analyse", help="derive a CF NetCDF product from a trajectory")
+    pa.add_argument("what", choices=("front", "profiles", "fields", "energy"))
+    pa.add_argument("traj", help="trajectory NetCDF written by mfisph run")
+    pa.add_argument("--out", required=True)
+    pa.add_argument("--times", type=float, nargs="+",
+                    help="snapshot times, s (default: the run's scene snapshots)")
+    pa.add_argument("--cell", type=float,
+                    help="grid cell for fields, m (default: the run's particle spacing dx)")
+    pa.set_defaults(handler=_analyse)
+    pf = sub.add_parser("figure", help="draw one figure (PNG + PDF)")
+    pf.add_argument("name", choices=sorted(FIGURES))
+    pf.add_argument("inputs", nargs="+")
+    pf.add_argument("--out", required=True)
+    pf.add_argument("--times", type=float, nargs="+", help="snapshot times, s")
+    pf.set_defaults(handler=_figure)

@@ -1,0 +1,1 @@
+"""Files: the CF trajectory writer and reader, and small tables."""

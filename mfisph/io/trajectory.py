@@ -1,0 +1,219 @@
+"""CF-1.11 trajectory NetCDF: the data contract of ``shared/design.md``.
+
+One file per run, ``featureType = "trajectory"`` in the orthogonal multidimensional
+representation: dimensions ``time`` (unlimited) and ``particle``. Frames are appended with
+netCDF4 as the run goes and synced to disk after each, into ``<out>.partial``; the file is
+renamed to ``<out>`` only when the run has finished, so a crashed or killed run never leaves a
+truncated file where a good one was.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import os
+from pathlib import Path
+
+import netCDF4
+import numpy as np
+
+from mfisph._version import __version__
+from mfisph.case.particles import Kind
+
+TIME_UNITS = "seconds since 2000-01-01 00:00:00"
+"""CF needs a reference epoch; simulated time is counted from the release at this epoch."""
+
+KIND_MEANINGS = " ".join(k.name.lower() for k in Kind)
+FLAG_MEANINGS = "free_surface interface lost"
+
+PAPER = ("Pu, J. H., Huang, Y., Shao, S. and Hussain, K. (2016): Three-Gorges Dam fine "
+         "sediment pollutant transport: turbulence SPH model simulation of multi-fluid flows. "
+         "J. Applied Fluid Mechanics 9(1), 1-10.")
+
+_FIELDS = {
+    # name: (standard_name or None, long_name, units)
+    "x": ("projection_x_coordinate", "particle x position (along the tank)", "m"),
+    "y": ("projection_y_coordinate", "particle height above the tank bottom", "m"),
+    "u": ("sea_water_x_velocity", "particle velocity along x", "m s-1"),
+    "v": ("upward_sea_water_velocity", "particle upward velocity", "m s-1"),
+    "p": ("sea_water_pressure", "gauge pressure (0 at the free surface)", "Pa"),
+    "rho": ("sea_water_density", "number-density estimate rho0 n / n0 used by the PPE",
+            "kg m-3"),
+    "nu_t": (None, "SPS eddy viscosity (Smagorinsky, paper eq 15)", "m2 s-1"),
+}
+
+
+def partial_path(path) -> Path:
+    p = Path(path)
+    return p.with_name(p.name + ".partial")
+
+
+def _clean_attr(v):
+    if isinstance(v, bool):
+        return int(v)
+    if v is None:
+        return ""
+    if isinstance(v, (list, tuple)):
+        return np.asarray(v, dtype=float) if all(
+            isinstance(x, (int, float)) for x in v) else ", ".join(map(str, v))
+    return v
+
+
+class TrajectoryWriter:
+    """Append frames of a run to ``<path>.partial``; :meth:`finish` renames it to ``path``.
+
+    Parameters
+    ----------
+    path : path-like
+        The final file name.
+    particles : Particles
+        Static per-particle data (fluid index, kind) is written once.
+    attrs : dict
+        Global attributes (scene, numerics, run options).
+    fluid_names : sequence of str
+        Names for the ``fluid`` flag values.
+    fields : sequence of str
+        Per-frame variables to write (``nu_t`` only when turbulence is on).
+    resume_frames : int or None
+        Reopen an existing ``.partial`` and continue at this frame index.
+    """
+
+    def __init__(self, path, particles, attrs, fluid_names, fields, resume_frames=None):
+        self.path = Path(path)
+        self.tmp = partial_path(self.path)
+        self.fields = tuple(fields)
+        if resume_frames is not None and self.tmp.exists():
+            self.ds = netCDF4.Dataset(self.tmp, "a")
+            self.frame = int(resume_frames)
+            return
+        self.tmp.parent.mkdir(parents=True, exist_ok=True)
+        if self.tmp.exists():
+            self.tmp.unlink()
+        ds = netCDF4.Dataset(self.tmp, "w", format="NETCDF4")
+        self.ds = ds
+        self.frame = 0
+        n = particles.n
+        ds.createDimension("time", None)
+        ds.createDimension("particle", n)
+        t = ds.createVariable("time", "f8", ("time",))
+        t.standard_name = "time"
+        t.long_name = "simulated time since release"
+        t.units = TIME_UNITS
+        t.calendar = "standard"
+        t.units_metadata = "leap_seconds: none"
+        t.axis = "T"
+        pid = ds.createVariable("particle", "i4", ("particle",))
+        pid.cf_role = "trajectory_id"
+        pid.long_name = "particle index"
+        pid[:] = np.arange(n, dtype=np.int32)
+        fl = ds.createVariable("fluid", "i1", ("particle",))
+        fl.long_name = "fluid of the particle (-1 for wall and dummy particles)"
+        fl.flag_values = np.arange(-1, len(fluid_names), dtype=np.int8)
+        fl.flag_meanings = " ".join(["solid"] + [s.replace(" ", "_") for s in fluid_names])
+        fl[:] = particles.fluid.astype(np.int8)
+        kd = ds.createVariable("kind", "i1", ("particle",))
+        kd.long_name = "particle kind"
+        kd.flag_values = np.array([0, 1, 2], dtype=np.int8)
+        kd.flag_meanings = KIND_MEANINGS
+        kd[:] = particles.kind.astype(np.int8)
+        for name in self.fields:
+            std, long, units = _FIELDS[name]
+            var = ds.createVariable(name, "f4", ("time", "particle"), zlib=True,
+                                    complevel=1, shuffle=True, chunksizes=(1, n),
+                                    fill_value=np.float32(np.nan))
+            if std:
+                var.standard_name = std
+            var.long_name = long
+            var.units = units
+            # x and y are the positions of the other variables: auxiliary coordinates, so
+            # xarray and cf_xarray attach them
+            var.coordinates = "time particle" if name in ("x", "y") else "time particle x y"
+        fg = ds.createVariable("flags", "i1", ("time", "particle"), zlib=True, complevel=1,
+                               chunksizes=(1, n), fill_value=False)
+        fg.long_name = ("free-surface (paper 4.2) and interface (paper 4.3) particles, and "
+                        "fluid particles that left the domain (removed, frozen where they left)")
+        fg.flag_masks = np.array([1, 2, 4], dtype=np.int8)
+        fg.flag_meanings = FLAG_MEANINGS
+        fg.coordinates = "time particle x y"
+        now = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+        base = {
+            "Conventions": "CF-1.11",
+            "featureType": "trajectory",
+            "title": f"mfisph run of scene {attrs.get('scene', '')}",
+            "institution": "mfisph",
+            "source": f"mfisph {__version__} (multi-fluid ISPH with SPS turbulence)",
+            "history": f"{now} created by mfisph {__version__}",
+            "references": PAPER,
+            "comment": "Orthogonal multidimensional trajectory representation; walls and "
+                       "dummy particles are included with kind = 1, 2.",
+        }
+        base.update(attrs)
+        for k, v in base.items():
+            ds.setncattr(k, _clean_attr(v))
+        ds.sync()
+
+    def write(self, t, particles, diag):
+        """Append one frame at simulated time ``t`` (s) and sync it to disk."""
+        k = self.frame
+        ds = self.ds
+        ds["time"][k] = t
+        ps = particles
+        nf = ps.nfluid
+        data = {"x": ps.x, "y": ps.y, "u": ps.u, "v": ps.v, "p": ps.p}
+        rho = ps.rho.copy()
+        if diag is not None and diag.density is not None:
+            rho[:nf] = diag.density
+        data["rho"] = rho
+        if "nu_t" in self.fields:
+            nu = np.zeros(ps.n)
+            if diag is not None and diag.nu_t is not None:
+                nu[:nf] = diag.nu_t
+            data["nu_t"] = nu
+        for name in self.fields:
+            ds[name][k, :] = data[name].astype(np.float32)
+        flags = np.zeros(ps.n, dtype=np.int8)
+        if diag is not None:
+            if diag.surface is not None:
+                flags[:nf] |= diag.surface.astype(np.int8)
+            if diag.interface is not None:
+                flags[:nf] |= (diag.interface.astype(np.int8) << 1)
+            if diag.lost is not None:
+                flags[:nf] |= (diag.lost.astype(np.int8) << 2)
+        ds["flags"][k, :] = flags
+        self.frame += 1
+        ds.sync()
+
+    def set_attrs(self, **attrs):
+        for k, v in attrs.items():
+            self.ds.setncattr(k, _clean_attr(v))
+
+    def close(self):
+        if self.ds is not None and self.ds.isopen():
+            self.ds.close()
+
+    def finish(self, **attrs):
+        """Write the run figures, close, and move the file into place atomically."""
+        self.set_attrs(**attrs)
+        self.close()
+        os.replace(self.tmp, self.path)
+
+
+def open_trajectory(path):
+    """Open a run with xarray, simulated time as float seconds (``decode_times=False``).
+
+    Raises ``ValueError`` with one line when the file is not an mfisph trajectory.
+    """
+    import xarray as xr
+
+    p = Path(path)
+    if not p.is_file():
+        raise ValueError(f"no such file: {p}")
+    try:
+        ds = xr.open_dataset(p, decode_times=False)
+    except Exception as exc:  # netCDF4/h5 raise many types for corrupt files
+        raise ValueError(f"{p}: not a readable NetCDF file ({type(exc).__name__})") from None
+    missing = [v for v in ("x", "y", "u", "v", "p", "kind", "fluid") if v not in ds]
+    if missing or ds.attrs.get("featureType") != "trajectory":
+        ds.close()
+        what = ", ".join(missing) or "featureType"
+        raise ValueError(f"{p}: not an mfisph trajectory file (missing {what})")
+    return ds

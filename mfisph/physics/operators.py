@@ -1,0 +1,296 @@
+"""SPH sums over a CSR neighbour list (Numba): paper eq 10-13 and the velocity gradient.
+
+Naming: particle a is the row, b its neighbour; ``rx, ry`` = r_a - r_b; ``w`` = W_ab;
+``dwr`` = (dW/dr)/r, so grad_a W_ab = dwr * (rx, ry). Every particle carries a volume ``vol``
+(dx^2 in 2-D, m^2) and a rest density ``rho0`` (kg/m^3); m_b = rho0_b vol_b.
+Each function writes only its own particle's entry, so the loops are race-free and
+deterministic under ``prange``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+from mfisph.physics.kernels import kernel_dw, kernel_w
+
+
+@njit(cache=True, parallel=True)
+def pair_geometry(x, y, offsets, nbr, h, code):
+    """Per-pair ``rx, ry, w, dwr`` for the neighbour list (see module docstring)."""
+    m = nbr.shape[0]
+    rx = np.empty(m)
+    ry = np.empty(m)
+    w = np.empty(m)
+    dwr = np.empty(m)
+    n = x.shape[0]
+    for a in prange(n):
+        for k in range(offsets[a], offsets[a + 1]):
+            b = nbr[k]
+            dx = x[a] - x[b]
+            dy = y[a] - y[b]
+            r = np.sqrt(dx * dx + dy * dy)
+            rx[k] = dx
+            ry[k] = dy
+            w[k] = kernel_w(r, h, code)
+            dwr[k] = kernel_dw(r, h, code) / max(r, 1e-12 * h)
+    return rx, ry, w, dwr
+
+
+@njit(cache=True, parallel=True)
+def number_density(offsets, nbr, w, w0):
+    """n_a = W(0) + sum_b W_ab, 1/m^2: the particle's own density is rho0_a vol_a n_a
+    (Hu & Adams 2006), free of the interface smearing of the mass sum (eq 10)."""
+    n = offsets.shape[0] - 1
+    out = np.empty(n)
+    for a in prange(n):
+        s = w0
+        for k in range(offsets[a], offsets[a + 1]):
+            s += w[k]
+        out[a] = s
+    return out
+
+
+@njit(cache=True, parallel=True)
+def shepard_fluid_density(offsets, nbr, w, w0, rho0, is_fluid, fallback):
+    """Shepard average over fluid neighbours: sum_b f_b W_ab / sum_b W_ab (self included for
+    fluid particles); ``fallback`` where no fluid is in range.
+
+    With f = rho0 this is the Shepard-normalised eq 10: for a fluid particle the mixed density
+    that paper 4.3 reads interfaces from; for a wall particle the density of the fluid next to
+    it, used for its PPE coefficients and dummy pressures. With f = u* it extrapolates the
+    fluid's predicted velocity onto the wall (:mod:`mfisph.ppe.pressure`).
+    """
+    n = offsets.shape[0] - 1
+    out = np.empty(n)
+    for a in prange(n):
+        num = 0.0
+        den = 0.0
+        if is_fluid[a]:
+            num = w0 * rho0[a]
+            den = w0
+        for k in range(offsets[a], offsets[a + 1]):
+            b = nbr[k]
+            if is_fluid[b]:
+                num += w[k] * rho0[b]
+                den += w[k]
+        out[a] = num / den if den > 0.0 else fallback
+    return out
+
+
+@njit(cache=True, parallel=True)
+def velocity_gradient(offsets, nbr, rx, ry, dwr, vol, u, v, nfluid):
+    """grad u_a = sum_b V_b (u_b - u_a) (x) grad_a W_ab for the first ``nfluid`` particles.
+
+    Returns (dudx, dudy, dvdx, dvdy), 1/s. Wall and dummy neighbours carry u = 0 (no slip).
+    """
+    dudx = np.zeros(nfluid)
+    dudy = np.zeros(nfluid)
+    dvdx = np.zeros(nfluid)
+    dvdy = np.zeros(nfluid)
+    for a in prange(nfluid):
+        sxx = 0.0
+        sxy = 0.0
+        syx = 0.0
+        syy = 0.0
+        for k in range(offsets[a], offsets[a + 1]):
+            b = nbr[k]
+            f = vol[b] * dwr[k]
+            du = u[b] - u[a]
+            dv = v[b] - v[a]
+            sxx += f * du * rx[k]
+            sxy += f * du * ry[k]
+            syx += f * dv * rx[k]
+            syy += f * dv * ry[k]
+        dudx[a] = sxx
+        dudy[a] = sxy
+        dvdx[a] = syx
+        dvdy[a] = syy
+    return dudx, dudy, dvdx, dvdy
+
+
+@njit(cache=True, parallel=True)
+def viscous_acceleration(offsets, nbr, rx, ry, dwr, vol, rho, nu, u, v, nfluid):
+    """Laminar viscous term, paper eq 13, m/s^2, for the first ``nfluid`` particles:
+
+    (mu/rho lap u)_a = sum_b m_b 2 (nu_a + nu_b) / (rho_a + rho_b) (u_a - u_b) F_ab,
+    F_ab = r_ab . grad_a W_ab / |r_ab|^2 = dwr. Walls have u = 0 and the fluid's nu (no slip).
+    """
+    ax = np.zeros(nfluid)
+    ay = np.zeros(nfluid)
+    for a in prange(nfluid):
+        sx = 0.0
+        sy = 0.0
+        for k in range(offsets[a], offsets[a + 1]):
+            b = nbr[k]
+            nub = nu[b] if nu[b] > 0.0 else nu[a]
+            c = rho[b] * vol[b] * 2.0 * (nu[a] + nub) / (rho[a] + rho[b]) * dwr[k]
+            sx += c * (u[a] - u[b])
+            sy += c * (v[a] - v[b])
+        ax[a] = sx
+        ay[a] = sy
+    return ax, ay
+
+
+@njit(cache=True, parallel=True)
+def stress_divergence(offsets, nbr, rx, ry, dwr, vol, rho, txx, txy, tyy, nfluid, nstress):
+    """(1/rho_a) div(tau)_a = (1/rho_a) sum_b V_b (tau_a + tau_b) . grad_a W_ab, m/s^2.
+
+    ``txx, txy, tyy`` are tau/rho (m^2/s^2) for the first ``nstress`` particles (the fluid);
+    others carry none. The volume form keeps a density jump from creating a spurious force.
+    """
+    ax = np.zeros(nfluid)
+    ay = np.zeros(nfluid)
+    for a in prange(nfluid):
+        sx = 0.0
+        sy = 0.0
+        axx = rho[a] * txx[a]
+        axy = rho[a] * txy[a]
+        ayy = rho[a] * tyy[a]
+        for k in range(offsets[a], offsets[a + 1]):
+            b = nbr[k]
+            bxx = axx
+            bxy = axy
+            byy = ayy
+            if b < nstress:
+                bxx += rho[b] * txx[b]
+                bxy += rho[b] * txy[b]
+                byy += rho[b] * tyy[b]
+            f = vol[b] * dwr[k]
+            gx = f * rx[k]
+            gy = f * ry[k]
+            sx += bxx * gx + bxy * gy
+            sy += bxy * gx + byy * gy
+        ax[a] = sx / rho[a]
+        ay[a] = sy / rho[a]
+    return ax, ay
+
+
+@njit(cache=True, parallel=True)
+def pressure_acceleration(offsets, nbr, rx, ry, dwr, vol, rho, p, nfluid, symmetric,
+                          local_base):
+    """-(1/rho) grad P for the first ``nfluid`` particles, m/s^2 (paper eq 8, 11).
+
+    symmetric=True: -(1/rho_a) sum_b V_b (P_a + P_b) grad_a W_ab (Colagrossi & Landrini 2003),
+    which is eq 11 for one fluid; with the paper's mass weights m_b/rho_b^2 a density jump
+    would add a spurious force of order P grad(rho)/rho^2 at every interface.
+    symmetric=False: the difference form with (P_b - P_a).
+    local_base=True (with symmetric): (P_a + P_b - 2 P_min,a) with P_min,a the lowest pressure
+    among a and its neighbours. The symmetric sum's error from an imperfect particle
+    arrangement, 2 P_a sum_b V_b grad W, grows with the absolute pressure, so deep water went
+    unstable at the bed; measured from the local minimum it scales with the local pressure
+    variation only, and the repulsion that keeps particles from pairing stays.
+    """
+    ax = np.zeros(nfluid)
+    ay = np.zeros(nfluid)
+    sgn = 1.0 if symmetric else -1.0
+    for a in prange(nfluid):
+        sx = 0.0
+        sy = 0.0
+        base = 0.0
+        if local_base and symmetric:
+            base = p[a]
+            for k in range(offsets[a], offsets[a + 1]):
+                base = min(base, p[nbr[k]])
+        pa = sgn * (p[a] - base) - base
+        for k in range(offsets[a], offsets[a + 1]):
+            b = nbr[k]
+            f = vol[b] * (pa + p[b]) * dwr[k]
+            sx += f * rx[k]
+            sy += f * ry[k]
+        ax[a] = -sx / rho[a]
+        ay[a] = -sy / rho[a]
+    return ax, ay
+
+
+@njit(cache=True, parallel=True)
+def velocity_divergence(offsets, nbr, rx, ry, dwr, vol, u, v):
+    """div u_a = sum_b V_b (u_b - u_a) . grad_a W_ab, 1/s, for every particle (walls: u = 0)."""
+    n = offsets.shape[0] - 1
+    out = np.empty(n)
+    for a in prange(n):
+        s = 0.0
+        for k in range(offsets[a], offsets[a + 1]):
+            b = nbr[k]
+            s += vol[b] * dwr[k] * ((u[b] - u[a]) * rx[k] + (v[b] - v[a]) * ry[k])
+        out[a] = s
+    return out
+
+
+@njit(cache=True, parallel=True)
+def fluid_solid_density(offsets, nbr, w, w0, is_fluid):
+    """Number density split into its fluid and solid parts, (n_f, n_s), 1/m^2 (self included).
+
+    n_f / (n0 - n_s) is the fraction of the *non-solid* part of the support that holds fluid:
+    1 in the bulk and against a submerged wall, about 0.79 on a free surface. Counting wall
+    particles as fluid would hide the free surface where it meets a side wall.
+    """
+    n = offsets.shape[0] - 1
+    nfl = np.empty(n)
+    nso = np.empty(n)
+    for a in prange(n):
+        f = 0.0
+        s = 0.0
+        if is_fluid[a]:
+            f = w0
+        else:
+            s = w0
+        for k in range(offsets[a], offsets[a + 1]):
+            if is_fluid[nbr[k]]:
+                f += w[k]
+            else:
+                s += w[k]
+        nfl[a] = f
+        nso[a] = s
+    return nfl, nso
+
+
+@njit(cache=True, parallel=True)
+def shifting_displacement(offsets, nbr, rx, ry, dwr, vol, nfluid, surface, near_surface, coef):
+    """Fickian particle shifting, Lind et al. (2012): dr_a = -coef grad C_a, m.
+
+    grad C_a = sum_b V_b grad_a W_ab (solids included, so a wall pushes back). ``coef`` is
+    A h U dt (m^2). On and next to the free surface the component along the surface normal
+    n = -grad C / |grad C| is removed, so shifting does not spray surface particles outward.
+    """
+    dxs = np.zeros(nfluid)
+    dys = np.zeros(nfluid)
+    for a in prange(nfluid):
+        gx = 0.0
+        gy = 0.0
+        for k in range(offsets[a], offsets[a + 1]):
+            f = vol[nbr[k]] * dwr[k]
+            gx += f * rx[k]
+            gy += f * ry[k]
+        sx = -coef * gx
+        sy = -coef * gy
+        if surface[a] or near_surface[a]:
+            g = np.sqrt(gx * gx + gy * gy)
+            if g > 0.0:
+                nx = -gx / g
+                ny = -gy / g
+                d = sx * nx + sy * ny
+                sx -= d * nx
+                sy -= d * ny
+            if surface[a]:
+                sx = 0.0
+                sy = 0.0
+        dxs[a] = sx
+        dys[a] = sy
+    return dxs, dys
+
+
+@njit(cache=True, parallel=True)
+def number_density_gradient(offsets, nbr, rx, ry, dwr, nfluid):
+    """grad n_a = sum_b grad_a W_ab, 1/m^3, for the first ``nfluid`` particles."""
+    gx = np.zeros(nfluid)
+    gy = np.zeros(nfluid)
+    for a in prange(nfluid):
+        sx = 0.0
+        sy = 0.0
+        for k in range(offsets[a], offsets[a + 1]):
+            sx += dwr[k] * rx[k]
+            sy += dwr[k] * ry[k]
+        gx[a] = sx
+        gy[a] = sy
+    return gx, gy

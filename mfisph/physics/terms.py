@@ -1,0 +1,384 @@
+"""The terms of the ISPH step, each an object chosen once from the scene and its numerics.
+
+Every option of :class:`~mfisph.defaults.Numerics` that changes what the step computes is
+resolved here into one object (with a no-op variant where the option can be off), so
+:meth:`mfisph.simulation.model.Model.step` is a fixed list of calls with no switches. A term that
+carries state from step to step owns it and exposes it through ``state_dict()`` /
+``load_state()`` for checkpoints.
+
+    FreeSurface / PinnedLevel           which particles hold P = 0 (paper 4.2)
+    ContinuitySource / DensitySource    the right-hand side of the PPE (eq 7)
+    PressureEquation                    assemble and solve the unified PPE (eq 7, 12, 4.1)
+    ClampEverywhere / ClampNearSurface / NoClamp   the pressure floor
+    PressureGradient                    -grad P / rho of the correction (eq 8, 11)
+    CentralUpdate / ProjectedUpdate     the position update (eq 9)
+    FickianShifting / NoShifting        particle shifting (Lind et al. 2012)
+    WallGuard / NoWallGuard             the safety net against wall penetration
+    InterfaceFlags / NoInterfaces       interface identification (paper 4.3)
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+from mfisph.case.particles import KIND_DUMMY
+from mfisph.physics.operators import (
+    fluid_solid_density,
+    number_density_gradient,
+    pressure_acceleration,
+    shifting_displacement,
+    velocity_divergence,
+)
+from mfisph.physics.surfaces import interface_flags, near_surface
+from mfisph.ppe.pressure import PressureSolver, assemble
+
+# -- free surface (paper 4.2) -------------------------------------------------------------
+
+
+class FreeSurface:
+    """A particle is on the free surface when the fluid fills less than ``threshold`` of the
+    non-solid part of its support (:func:`~mfisph.physics.operators.fluid_solid_density`).
+
+    Also records which fluid particles have no fluid neighbour at all (``ballistic``: spray,
+    which the time step ignores).
+    """
+
+    def __init__(self, threshold: float, n0: float):
+        self.threshold = threshold
+        self.n0 = n0
+        self.ballistic = None
+
+    def detect(self, ps, nb, w, w0, is_fluid):
+        n_fl, n_so = fluid_solid_density(*nb, w, w0, is_fluid)
+        self.ballistic = n_fl[:ps.nfluid] <= w0 * (1.0 + 1e-12)
+        fill = n_fl / np.maximum(self.n0 - n_so, 1e-3 * self.n0)
+        surface = fill < self.threshold
+        surface[ps.kind == KIND_DUMMY] = False
+        return surface
+
+    def state_dict(self) -> dict:
+        return {"ballistic": self.ballistic if self.ballistic is not None
+                else np.zeros(0, dtype=bool)}
+
+    def load_state(self, state):
+        if state["ballistic"].size:
+            self.ballistic = state["ballistic"].copy()
+
+
+class PinnedLevel:
+    """No free surface (a closed box): the topmost fluid particle alone holds P = 0, which
+    pins the pressure level of an otherwise pure-Neumann problem."""
+
+    ballistic = None
+
+    def detect(self, ps, nb, w, w0, is_fluid):
+        surface = np.zeros(ps.n, dtype=bool)
+        surface[int(np.argmax(np.where(is_fluid, ps.y, -np.inf)))] = True
+        return surface
+
+    def state_dict(self) -> dict:
+        return {"ballistic": np.zeros(0, dtype=bool)}
+
+    def load_state(self, state):
+        pass
+
+
+# -- the PPE source (eq 7) ----------------------------------------------------------------
+
+
+def _fluid_divergence(ps, nb, geom):
+    """div u at every particle with the walls at rest (1/s)."""
+    vel_u, vel_v = ps.u.copy(), ps.v.copy()
+    vel_u[ps.nfluid:] = 0.0
+    vel_v[ps.nfluid:] = 0.0
+    return velocity_divergence(*nb, *geom[:2], geom[3], ps.vol, vel_u, vel_v)
+
+
+class ContinuitySource:
+    """gamma (n0 - n_int)/(n0 dt^2) + (n_int/n0) div u*/dt, 1/s^2 (``ppe_source = continuity``).
+
+    The density-invariant term of eq 7, but on the number density ``n_int`` integrated by
+    continuity (owned here, 1/m^2) instead of summed, plus the divergence of the predicted
+    velocity. The summed n* of a disordered or truncated support (n = 0.995 n0 on the second
+    row below the surface) reads as a density error no displacement can remove; n_int only
+    changes when the flow compresses. ``reinit`` > 0 pulls n_int towards the summed density
+    where the support is full (``density_reinit``).
+    """
+
+    def __init__(self, n0: float, n: int, relaxation: float, reinit: float):
+        self.n0 = n0
+        self.relaxation = relaxation
+        self.reinit = reinit
+        self.n_int = np.full(n, n0)
+
+    def rhs(self, ps, nb, geom, n_star, dt):
+        div = _fluid_divergence(ps, nb, geom)
+        return (self.relaxation * (self.n0 - self.n_int) / (self.n0 * dt * dt)
+                + self.n_int * div / (self.n0 * dt))
+
+    def advance(self, ps, nb, geom, n_star, surface, dt):
+        """Integrate n_int over the step with the corrected velocity."""
+        div = _fluid_divergence(ps, nb, geom)
+        n_new = self.n_int * (1.0 - dt * div)
+        if self.reinit > 0.0:
+            full = ~near_surface(*nb, surface)
+            n_new[full] += self.reinit * (n_star[full] - n_new[full])
+        self.n_int = n_new
+        self.n_int[surface] = self.n0
+        self.n_int[ps.kind == KIND_DUMMY] = self.n0
+
+    def moved(self, ps, nb, geom, sx, sy):
+        """The particles were shifted by (sx, sy): n(r + dr) = n + dr . grad n."""
+        nf = ps.nfluid
+        gnx, gny = number_density_gradient(*nb, geom[0], geom[1], geom[3], nf)
+        self.n_int[:nf] += sx * gnx + sy * gny
+
+    def forget(self, mask):
+        """Fluid particles put back by the wall guard: their n_int recorded the crash."""
+        self.n_int[:mask.shape[0]][mask] = self.n0
+
+    def state_dict(self) -> dict:
+        return {"n_int": self.n_int}
+
+    def load_state(self, state):
+        if state["n_int"].size:
+            self.n_int = state["n_int"].copy()
+
+
+class DensitySource:
+    """The paper's eq 7 source, gamma (n0 - n*)/(n0 dt^2) on the summed number density n* at
+    the predicted positions (only its compressive part with ``compression_only``). Stateless:
+    the summed density follows the particles wherever they move."""
+
+    def __init__(self, n0: float, relaxation: float, compression_only: bool):
+        self.n0 = n0
+        self.relaxation = relaxation
+        self.compression_only = compression_only
+
+    def rhs(self, ps, nb, geom, n_star, dt):
+        dens = (self.n0 - n_star) / (self.n0 * dt * dt)
+        if self.compression_only:
+            dens = np.minimum(dens, 0.0)
+        return self.relaxation * dens
+
+    def advance(self, ps, nb, geom, n_star, surface, dt):
+        pass
+
+    def moved(self, ps, nb, geom, sx, sy):
+        pass
+
+    def forget(self, mask):
+        pass
+
+    def state_dict(self) -> dict:
+        return {"n_int": np.zeros(0)}
+
+    def load_state(self, state):
+        pass
+
+
+def make_source(num, n0: float, n: int):
+    if num.ppe_source == "continuity":
+        return ContinuitySource(n0, n, num.density_relaxation, num.density_reinit)
+    return DensitySource(n0, num.density_relaxation, num.compression_only)
+
+
+# -- the pressure equation (eq 7, 12) and its floor ---------------------------------------
+
+
+@njit(cache=True, parallel=True)
+def _dummy_pressure(p, kind, parent):
+    """Dummies mirror their wall parent's pressure (Shao & Lo 2003)."""
+    for i in prange(p.shape[0]):
+        if kind[i] == KIND_DUMMY:
+            p[i] = p[parent[i]]
+
+
+class PressureEquation:
+    """The unified PPE on every fluid and wall particle (the rows are fixed for a run, in
+    particle order; dummies mirror their wall parent) and its solver."""
+
+    def __init__(self, ps, solver: PressureSolver):
+        self.solver = solver
+        self.row_particle = np.flatnonzero(ps.kind != KIND_DUMMY).astype(np.int64)
+        self.row_of = np.full(ps.n, -1, dtype=np.int64)
+        self.row_of[self.row_particle] = np.arange(self.row_particle.shape[0])
+
+    def assemble(self, ps, nb, geom, surface, source):
+        return assemble(*nb, geom[3], ps.vol, ps.rho, ps.kind, ps.parent, self.row_of,
+                        surface, source, self.row_particle.shape[0], self.row_particle)
+
+    def solve(self, ps, system, surface, step):
+        """Solve and write P into the particles (0 on the surface); returns the solution."""
+        sol = self.solver.solve(*system, step)
+        ps.p[:] = 0.0
+        ps.p[self.row_particle] = sol.p
+        ps.p[surface] = 0.0
+        return sol
+
+    @staticmethod
+    def mirror_dummies(ps):
+        _dummy_pressure(ps.p, ps.kind, ps.parent)
+
+    def state_dict(self) -> dict:
+        s = self.solver
+        return {"ppe_guess": s.guess if s.guess is not None else np.zeros(0),
+                "ppe_iterations": s.total_iterations, "ppe_rebuilds": s.rebuilds}
+
+    def load_state(self, state):
+        if state["ppe_guess"].size:
+            self.solver.guess = state["ppe_guess"].copy()
+        self.solver.total_iterations = int(state["ppe_iterations"])
+        self.solver.rebuilds = int(state["ppe_rebuilds"])
+
+
+class ClampEverywhere:
+    """P < 0 -> 0 everywhere (``pressure_floor = everywhere``)."""
+
+    def apply(self, p, nb, surface):
+        np.maximum(p, 0.0, out=p)
+
+
+class ClampNearSurface:
+    """P < 0 -> 0 on and within one support of the free surface."""
+
+    def apply(self, p, nb, surface):
+        near = near_surface(*nb, surface)
+        p[near & (p < 0.0)] = 0.0
+
+
+class NoClamp:
+    """The solved pressure as it is (``pressure_floor = none``)."""
+
+    def apply(self, p, nb, surface):
+        pass
+
+
+FLOORS = {"everywhere": ClampEverywhere, "near_surface": ClampNearSurface, "none": NoClamp}
+
+
+class PressureGradient:
+    """-(1/rho) grad P of the correction step (eq 8, 11) in the form ``pressure_gradient``
+    names (:func:`~mfisph.physics.operators.pressure_acceleration`)."""
+
+    FORMS = {"local_symmetric": (True, True), "volume_symmetric": (True, False),
+             "difference": (False, False)}
+
+    def __init__(self, form: str):
+        self.symmetric, self.local_base = self.FORMS[form]
+
+    def acceleration(self, ps, nb, geom):
+        return pressure_acceleration(*nb, *geom[:2], geom[3], ps.vol, ps.rho, ps.p,
+                                     ps.nfluid, self.symmetric, self.local_base)
+
+
+# -- moving the particles ------------------------------------------------------------------
+
+
+class CentralUpdate:
+    """r(t+dt) = r + (u + u(t+dt)) / 2 dt, the paper's eq 9."""
+
+    def move(self, ps, start, dt):
+        x0, y0, u0, v0 = start
+        nf = ps.nfluid
+        ps.x[:nf] = x0 + 0.5 * (u0 + ps.u[:nf]) * dt
+        ps.y[:nf] = y0 + 0.5 * (v0 + ps.v[:nf]) * dt
+
+
+class ProjectedUpdate:
+    """r(t+dt) = r + u(t+dt) dt: the positions whose density the PPE corrected."""
+
+    def move(self, ps, start, dt):
+        x0, y0, _, _ = start
+        nf = ps.nfluid
+        ps.x[:nf] = x0 + ps.u[:nf] * dt
+        ps.y[:nf] = y0 + ps.v[:nf] * dt
+
+
+class FickianShifting:
+    """Particle shifting dr = -A h |u|_max dt grad C (Lind et al. 2012), normal component
+    removed next to the free surface (:func:`~mfisph.physics.operators.shifting_displacement`).
+
+    Uses the neighbour list of r*; the displacements are a small fraction of dx, so the list
+    is still a good approximation at r(t+dt). The PPE source is told where its particles
+    went (:meth:`ContinuitySource.moved`).
+    """
+
+    def __init__(self, coefficient: float, h: float):
+        self.coefficient = coefficient
+        self.h = h
+
+    def apply(self, ps, nb, geom, surface, dt, source):
+        nf = ps.nfluid
+        umax = float(np.sqrt(ps.u[:nf] ** 2 + ps.v[:nf] ** 2).max()) if nf else 0.0
+        coef = self.coefficient * self.h * umax * dt
+        sx, sy = shifting_displacement(*nb, *geom[:2], geom[3], ps.vol, nf, surface,
+                                       near_surface(*nb, surface), coef)
+        source.moved(ps, nb, geom, sx, sy)
+        ps.x[:nf] += sx
+        ps.y[:nf] += sy
+
+
+class NoShifting:
+    """The paper's scheme: no shifting."""
+
+    def apply(self, ps, nb, geom, surface, dt, source):
+        pass
+
+
+class WallGuard:
+    """Put back any fluid particle whose step ended inside a wall.
+
+    A safety net, not part of the paper's scheme: the wall pressure should keep fluid out,
+    and does almost always; when a particle does enter a solid lattice cell
+    (:class:`~mfisph.case.particles.SolidCells`: the wall as its particles make it, so a slope is
+    its staircase, whose faces lie dx/2 from the fluid rows), it returns to its start-of-step
+    position with zero velocity (an inelastic collision, as MPS codes do) and the event is
+    counted in ``corrections`` (output attribute ``n_wall_corrections``). The exact polygon
+    would not do: the ramp's 45 degree face runs through the first fluid row.
+    """
+
+    def __init__(self, solid):
+        self.solid = solid
+        self.corrections = 0
+
+    def apply(self, ps, start, source):
+        nf = ps.nfluid
+        x0, y0, _, _ = start
+        inside = self.solid.contains(ps.x[:nf], ps.y[:nf])
+        if inside.any():
+            ps.x[:nf][inside] = x0[inside]
+            ps.y[:nf][inside] = y0[inside]
+            ps.u[:nf][inside] = 0.0
+            ps.v[:nf][inside] = 0.0
+            # its integrated density recorded the crash into the wall; forget it, or the
+            # next solve pushes it back with a pressure spike
+            source.forget(inside)
+            self.corrections += int(inside.sum())
+
+
+class NoWallGuard:
+    corrections = 0
+
+    def apply(self, ps, start, source):
+        pass
+
+
+class InterfaceFlags:
+    """Paper 4.3 on the Shepard-normalised eq-10 density (:func:`interface_flags`)."""
+
+    def __init__(self, densities, tolerance):
+        self.densities = list(densities)
+        self.tolerance = tolerance
+
+    def flags(self, mixed, rho0):
+        return interface_flags(mixed, rho0, self.densities, self.tolerance)
+
+
+class NoInterfaces:
+    """One fluid: no interface to identify."""
+
+    def flags(self, mixed, rho0):
+        return None
+

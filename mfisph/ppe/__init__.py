@@ -1,0 +1,1 @@
+"""The pressure Poisson equation: the unified system (assembly) and its AMG-preconditioned solve."""

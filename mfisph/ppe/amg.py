@@ -1,0 +1,336 @@
+"""Algebraic multigrid preconditioned BiCGSTAB, compiled with Numba end to end.
+
+pyamg builds the smoothed-aggregation hierarchy (the set-up: aggregation, prolongation
+smoothing, Galerkin coarse operators); this module flattens it into plain arrays and runs
+the whole Krylov solve -- V-cycles, Gauss-Seidel sweeps, restriction, prolongation and the
+dense coarse solve -- inside one compiled function. Measured on the dx = 0.005 lock exchange
+(10^4 unknowns, 2 x 10^5 non-zeros, one thread): a BiCGSTAB iteration (two V-cycles, two
+products) costs ~3.5-4 ms here against ~5-6 ms through pyamg's own solve, and a V-cycle about
+four sparse matrix-vector products, i.e. it is compute-bound now.
+
+A hierarchy is reusable: the PPE matrix of the next step has the same rows (every non-dummy
+particle, see :mod:`mfisph.ppe.pressure`) and nearly the same graph, so :meth:`Hierarchy.refresh`
+swaps in the new fine-level matrix and keeps the transfer operators and coarse levels. The
+iteration count then grows slowly, and the caller rebuilds on a fixed schedule.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+import pyamg
+from numba import njit, prange
+
+
+class Stack(NamedTuple):
+    """CSR matrices of several levels in flat arrays: level ``lv`` is ``ptr[po[lv]:po[lv+1]]``,
+    ``idx`` and ``dat`` ``[io[lv]:io[lv+1]]`` (column indices local to the level)."""
+
+    ptr: np.ndarray
+    idx: np.ndarray
+    dat: np.ndarray
+    po: np.ndarray
+    io: np.ndarray
+
+
+class Levels(NamedTuple):
+    """The hierarchy as the compiled V-cycle reads it (a Numba-typed named tuple).
+
+    ``a``: the level operators but the coarsest; ``p`` / ``r``: prolongation and restriction
+    of each level to the next; ``diag``: the diagonals of every level, concatenated;
+    ``vo``: level offsets into the concatenated level vectors; ``cinv``: the dense inverse of
+    the coarsest operator."""
+
+    a: Stack
+    p: Stack
+    r: Stack
+    diag: np.ndarray
+    vo: np.ndarray
+    cinv: np.ndarray
+
+
+class Work(NamedTuple):
+    """Scratch vectors over all levels (length ``vo[-1]``): solution, right-hand side,
+    residual, and the previous iterate the block Gauss-Seidel reads across blocks."""
+
+    xs: np.ndarray
+    bs: np.ndarray
+    rs: np.ndarray
+    xold: np.ndarray
+
+
+@njit(cache=True)
+def _level(m, lv):
+    """The CSR arrays of level ``lv`` of a :class:`Stack`."""
+    return (m.ptr[m.po[lv]:m.po[lv + 1]], m.idx[m.io[lv]:m.io[lv + 1]],
+            m.dat[m.io[lv]:m.io[lv + 1]])
+
+_BLOCKS = 16
+"""Fixed number of row blocks for the parallel kernels. The work split and every reduction
+order depend on this constant, never on the thread count, so 1 and 2 threads give
+bitwise-identical pressures."""
+_PARALLEL_ROWS = 4096
+"""Levels with more rows than this use the block-parallel smoother."""
+
+
+@njit(cache=True, parallel=True)
+def _spmv(ip, ix, dat, x, y, row0, col0, nrow):
+    """y[row0 + i] = sum_k dat[k] x[col0 + ix[k]] for the CSR block rows 0..nrow-1."""
+    for i in prange(nrow):
+        s = 0.0
+        for k in range(ip[i], ip[i + 1]):
+            s += dat[k] * x[col0 + ix[k]]
+        y[row0 + i] = s
+
+
+@njit(cache=True)
+def _gs_rows(ip, ix, dat, diag, x, xold, b, o, lo, hi, forward):
+    """Gauss-Seidel over rows lo..hi-1; columns outside the block read ``xold``."""
+    n = hi - lo
+    for ii in range(n):
+        i = lo + ii if forward else hi - 1 - ii
+        s = b[o + i]
+        for k in range(ip[i], ip[i + 1]):
+            j = ix[k]
+            s -= dat[k] * (x[o + j] if lo <= j < hi else xold[o + j])
+        x[o + i] += s / diag[o + i]
+
+
+@njit(cache=True, parallel=True)
+def _gauss_seidel(ip, ix, dat, diag, x, xold, b, o, n, forward):
+    """One sweep. Large levels: hybrid Gauss-Seidel (Jacobi between ``_BLOCKS`` row blocks,
+    Gauss-Seidel within each), which runs the blocks in parallel and reads the same values
+    whatever the thread count; small levels: plain sequential Gauss-Seidel."""
+    if n <= _PARALLEL_ROWS:
+        _gs_rows(ip, ix, dat, diag, x, x, b, o, 0, n, forward)
+        return
+    for i in prange(n):
+        xold[o + i] = x[o + i]
+    size = (n + _BLOCKS - 1) // _BLOCKS
+    for blk in prange(_BLOCKS):
+        lo = blk * size
+        hi = min(n, lo + size)
+        if lo < hi:
+            _gs_rows(ip, ix, dat, diag, x, xold, b, o, lo, hi, forward)
+
+
+@njit(cache=True, parallel=True)
+def _vcycle(h, b, out, w):
+    """One V(1,1) cycle for A out = b on the hierarchy ``h`` (:class:`Levels`), with scratch
+    ``w`` (:class:`Work`): forward Gauss-Seidel down, backward up."""
+    vo, diag = h.vo, h.diag
+    xs, bs, rs, xold = w.xs, w.bs, w.rs, w.xold
+    nlev = vo.shape[0] - 1
+    n0 = vo[1]
+    for i in range(n0):
+        bs[i] = b[i]
+    for lv in range(nlev - 1):
+        o = vo[lv]
+        n = vo[lv + 1] - o
+        ap, ai, ad = _level(h.a, lv)
+        for i in range(n):
+            xs[o + i] = 0.0
+        _gauss_seidel(ap, ai, ad, diag, xs, xold, bs, o, n, True)
+        for i in prange(n):  # residual of this level
+            s = bs[o + i]
+            for k in range(ap[i], ap[i + 1]):
+                s -= ad[k] * xs[o + ai[k]]
+            rs[o + i] = s
+        rp, ri, rd = _level(h.r, lv)
+        nc = vo[lv + 2] - vo[lv + 1]
+        _spmv(rp, ri, rd, rs, bs, vo[lv + 1], o, nc)
+    oc = vo[nlev - 1]
+    nc = vo[nlev] - oc
+    for i in range(nc):
+        s = 0.0
+        for j in range(nc):
+            s += h.cinv[i, j] * bs[oc + j]
+        xs[oc + i] = s
+    for lv in range(nlev - 2, -1, -1):
+        o = vo[lv]
+        n = vo[lv + 1] - o
+        pp, pi, pd = _level(h.p, lv)
+        oc = vo[lv + 1]
+        for i in prange(n):
+            s = 0.0
+            for k in range(pp[i], pp[i + 1]):
+                s += pd[k] * xs[oc + pi[k]]
+            xs[o + i] += s
+        ap, ai, ad = _level(h.a, lv)
+        _gauss_seidel(ap, ai, ad, diag, xs, xold, bs, o, n, False)
+    for i in range(n0):
+        out[i] = xs[i]
+
+
+@njit(cache=True)
+def _partial_dot(a, b, lo, hi):
+    s = 0.0
+    for i in range(lo, hi):
+        s += a[i] * b[i]
+    return s
+
+
+@njit(cache=True, parallel=True)
+def _dot(a, b):
+    """Dot product summed in ``_BLOCKS`` fixed partial sums (deterministic, parallel).
+
+    The partial sum is a separate function on purpose: written inline in the ``prange``
+    body, Numba treated the accumulator as a loop reduction and the result changed with the
+    thread count in the last bits."""
+    n = a.shape[0]
+    size = (n + _BLOCKS - 1) // _BLOCKS
+    part = np.zeros(_BLOCKS)
+    for blk in prange(_BLOCKS):
+        part[blk] = _partial_dot(a, b, blk * size, min(n, (blk + 1) * size))
+    total = 0.0
+    for blk in range(_BLOCKS):
+        total += part[blk]
+    return total
+
+
+@njit(cache=True, parallel=True)
+def _bicgstab(ip, ix, dat, b, x, rtol, maxiter, h):
+    """Right-preconditioned BiCGSTAB for the CSR matrix (ip, ix, dat), one V-cycle of the
+    hierarchy ``h`` (:class:`Levels`) per preconditioner application; x is the initial guess
+    and is overwritten.
+
+    Convergence is declared on the true residual ||b - A x|| / ||b|| <= rtol, never on the
+    recurrence alone (which drifts); a breakdown or a false convergence restarts from the
+    true residual. Returns (iterations, true relative residual); iterations = -1 when
+    ``maxiter`` was reached without meeting ``rtol``.
+    """
+    n = b.shape[0]
+    tot = h.vo[h.vo.shape[0] - 1]
+    w = Work(np.zeros(tot), np.zeros(tot), np.zeros(tot), np.zeros(tot))
+    r = np.empty(n)
+    bnorm = np.sqrt(_dot(b, b))
+    if bnorm == 0.0:
+        for i in range(n):
+            x[i] = 0.0
+        return 0, 0.0
+    r0 = np.empty(n)
+    p = np.zeros(n)
+    v = np.zeros(n)
+    ph = np.empty(n)
+    sh = np.empty(n)
+    s = np.empty(n)
+    t = np.empty(n)
+    rho = alpha = omega = 1.0
+    restart = True
+    it = 0
+    while it < maxiter:
+        if restart:
+            # (re)start from the true residual: the recurrence for r drifts from b - A x
+            _spmv(ip, ix, dat, x, r, 0, 0, n)
+            for i in prange(n):
+                r[i] = b[i] - r[i]
+                r0[i] = r[i]
+                p[i] = 0.0
+                v[i] = 0.0
+            rnorm = np.sqrt(_dot(r, r))
+            if rnorm <= rtol * bnorm:
+                return it, rnorm / bnorm
+            rho = alpha = omega = 1.0
+            restart = False
+        it += 1
+        rho1 = _dot(r0, r)
+        if rho1 == 0.0:
+            restart = True
+            continue
+        beta = (rho1 / rho) * (alpha / omega)
+        rho = rho1
+        for i in prange(n):
+            p[i] = r[i] + beta * (p[i] - omega * v[i])
+        _vcycle(h, p, ph, w)
+        _spmv(ip, ix, dat, ph, v, 0, 0, n)
+        r0v = _dot(r0, v)
+        if r0v == 0.0:
+            restart = True
+            continue
+        alpha = rho / r0v
+        for i in prange(n):
+            s[i] = r[i] - alpha * v[i]
+        if np.sqrt(_dot(s, s)) <= rtol * bnorm:
+            for i in prange(n):
+                x[i] += alpha * ph[i]
+            restart = True  # confirm with the true residual
+            continue
+        _vcycle(h, s, sh, w)
+        _spmv(ip, ix, dat, sh, t, 0, 0, n)
+        tt = _dot(t, t)
+        omega = _dot(t, s) / tt if tt > 0.0 else 0.0
+        for i in prange(n):
+            x[i] += alpha * ph[i] + omega * sh[i]
+            r[i] = s[i] - omega * t[i]
+        if np.sqrt(_dot(r, r)) <= rtol * bnorm or omega == 0.0:
+            restart = True
+    _spmv(ip, ix, dat, x, r, 0, 0, n)
+    for i in prange(n):
+        r[i] = b[i] - r[i]
+    rnorm = np.sqrt(_dot(r, r))
+    return (it if rnorm <= rtol * bnorm else -1), rnorm / bnorm
+
+
+def _flatten(mats) -> Stack:
+    if not mats:  # a one-level hierarchy: the dense coarse solve is the whole V-cycle
+        z = np.zeros(1, dtype=np.int64)
+        return Stack(z, z, np.zeros(1), np.zeros(2, dtype=np.int64),
+                     np.zeros(2, dtype=np.int64))
+    ptr = np.concatenate([m.indptr for m in mats]).astype(np.int64, copy=False)
+    idx = np.concatenate([m.indices for m in mats]).astype(np.int64, copy=False)
+    dat = np.concatenate([m.data for m in mats]).astype(np.float64, copy=False)
+    po = np.cumsum([0] + [m.indptr.shape[0] for m in mats]).astype(np.int64)
+    io = np.cumsum([0] + [m.indices.shape[0] for m in mats]).astype(np.int64)
+    return Stack(ptr, idx, dat, po, io)
+
+
+class Hierarchy:
+    """A smoothed-aggregation hierarchy in flat arrays, ready for the compiled solve.
+
+    ``max_coarse`` unknowns or fewer on the coarsest level, solved by a dense inverse. The
+    set-up is deterministic: the same matrix gives the same hierarchy.
+    """
+
+    def __init__(self, A, max_coarse: int = 50):
+        # 'local' weighting bounds the Jacobi prolongation smoother row by row instead of
+        # estimating a spectral radius from random vectors: 28 instead of 50 ms per set-up at
+        # 10^4 unknowns, +0.8 iterations per solve, and no random numbers at all
+        ml = pyamg.smoothed_aggregation_solver(
+            A, symmetry="nonsymmetric", max_coarse=max_coarse,
+            smooth=("jacobi", {"omega": 4.0 / 3.0, "weighting": "local"}))
+        levels = ml.levels
+        self._coarse = [lv.A.tocsr() for lv in levels]
+        self._P = [lv.P.tocsr() for lv in levels[:-1]]
+        self._R = [lv.R.tocsr() for lv in levels[:-1]]
+        self.n_levels = len(levels)
+        self.vo = np.cumsum([0] + [m.shape[0] for m in self._coarse]).astype(np.int64)
+        self.cinv = np.linalg.pinv(self._coarse[-1].toarray())
+        self._p = _flatten(self._P)
+        self._r = _flatten(self._R)
+        self._set_operators(self._coarse)
+
+    def _set_operators(self, mats):
+        self._a = _flatten(mats[:-1])
+        self.diag = np.concatenate([m.diagonal() for m in mats])
+        if np.any(self.diag == 0.0):
+            raise ValueError("AMG level with a zero diagonal entry")
+
+    def refresh(self, A):
+        """Use the new fine matrix A (same rows) with the old transfer and coarse operators."""
+        A = A.tocsr()
+        if A.shape != self._coarse[0].shape:
+            raise ValueError("refresh needs a matrix of the same shape")
+        self._coarse[0] = A
+        self._set_operators(self._coarse)
+
+    def solve(self, A, b, x0, rtol: float, maxiter: int):
+        """Solve A x = b from x0 (copied); returns (x, iterations, relative residual)."""
+        A = A.tocsr()
+        x = np.array(x0, dtype=np.float64, copy=True)
+        b = np.ascontiguousarray(b, dtype=np.float64)
+        its, res = _bicgstab(A.indptr.astype(np.int64, copy=False),
+                             A.indices.astype(np.int64, copy=False), A.data, b, x,
+                             float(rtol), int(maxiter),
+                             Levels(self._a, self._p, self._r, self.diag, self.vo, self.cinv))
+        return x, its, res

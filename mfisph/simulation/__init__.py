@@ -1,0 +1,1 @@
+"""Running a scene: the model and its step, lost-particle accounting, the run loop."""

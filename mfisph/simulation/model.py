@@ -1,0 +1,326 @@
+"""The two-step ISPH time step (paper eq 3-9) as a short list of named operations.
+
+    predict      u* = u + (g + visc + SPS) dt,  r* = r + u* dt          (eq 4-5, 13-15)
+    locate       neighbour list and pair geometry at r*
+    densities    n* at r*, wall densities, free surface                 (eq 10, 4.2)
+    pressure     solve the unified PPE at r*                            (eq 7, 12, 4.1)
+    correct      u(t+dt) = u* - grad P / rho dt                         (eq 8, 11)
+    move         r(t+dt) from the position update (eq 9), the source's density advanced,
+                 shifting, the wall guard, lost particles held
+
+:class:`Model` is built once from a scene: every option that changes what the step computes
+is resolved there into a term object of :mod:`mfisph.physics.terms` (or a no-op variant), so
+the step itself has no switches. Each term owns its state; :meth:`Model.state_dict` and
+:meth:`Model.load_state` gather it for checkpoints.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from mfisph.case.particles import KIND_FLUID, Particles, build_particles, solid_cells, solid_layers
+from mfisph.defaults import Numerics
+from mfisph.physics.kernels import KERNELS, kernel_w
+from mfisph.physics.neighbours import find_neighbours
+from mfisph.physics.operators import (
+    number_density,
+    pair_geometry,
+    shepard_fluid_density,
+    viscous_acceleration,
+)
+from mfisph.physics.terms import (
+    FLOORS,
+    CentralUpdate,
+    FickianShifting,
+    FreeSurface,
+    InterfaceFlags,
+    NoInterfaces,
+    NoShifting,
+    NoWallGuard,
+    PinnedLevel,
+    PressureEquation,
+    PressureGradient,
+    ProjectedUpdate,
+    WallGuard,
+    make_source,
+)
+from mfisph.physics.turbulence import make_closure
+from mfisph.ppe.pressure import PressureSolver
+from mfisph.simulation.losses import Divergence, Losses
+
+__all__ = ["PHASES", "Diagnostics", "Divergence", "Model", "StepInfo"]
+
+PHASES = ("neighbours", "prediction", "ppe_assembly", "ppe_solve", "correction")
+
+
+@dataclass
+class StepInfo:
+    dt: float
+    ppe_iterations: int
+    ppe_residual: float
+
+
+@dataclass
+class Diagnostics:
+    """Per-particle fields of the latest step that the output may want (fluid particles)."""
+
+    nu_t: np.ndarray | None = None
+    density: np.ndarray | None = None
+    surface: np.ndarray | None = None
+    interface: np.ndarray | None = None
+    lost: np.ndarray | None = None
+
+
+def rest_number_density(h_over_dx: float, dx: float, code: int) -> float:
+    """Full-support number density of the square lattice, 1/m^2: the rest state n0 of eq 7."""
+    h = h_over_dx * dx
+    reach = int(math.ceil(2 * h_over_dx)) + 1
+    n0 = 0.0
+    for i in range(-reach, reach + 1):
+        for j in range(-reach, reach + 1):
+            n0 += kernel_w(math.hypot(i * dx, j * dx), h, code)
+    return n0
+
+
+@dataclass
+class Model:
+    """Everything fixed for a run: particles, parameters and the terms of the step."""
+
+    scene: object
+    dx: float
+    numerics: Numerics
+    particles: Particles
+    h: float
+    n0: float
+    closure: object  # SPS turbulence (eq 14-15) or none
+    surface: object  # FreeSurface | PinnedLevel
+    source: object  # ContinuitySource | DensitySource
+    ppe: PressureEquation
+    floor: object  # ClampEverywhere | ClampNearSurface | NoClamp
+    gradient: PressureGradient
+    position: object  # CentralUpdate | ProjectedUpdate
+    shifting: object  # FickianShifting | NoShifting
+    guard: object  # WallGuard | NoWallGuard
+    interfaces: object  # InterfaceFlags | NoInterfaces
+    losses: Losses
+    steps_done: int = 0
+    timers: dict = field(default_factory=lambda: dict.fromkeys(PHASES, 0.0))
+
+    @classmethod
+    def from_scene(cls, scene) -> Model:
+        num = scene.numerics
+        dx = scene.dx
+        ps = build_particles(scene, dx, solid_layers(num, dx))
+        if num.initial_jitter > 0.0:
+            rng = np.random.default_rng(20161)
+            nf = ps.nfluid
+            ps.x[:nf] += rng.uniform(-1, 1, nf) * num.initial_jitter * dx
+            ps.y[:nf] += rng.uniform(-1, 1, nf) * num.initial_jitter * dx
+        h = num.h_over_dx * dx
+        n0 = rest_number_density(num.h_over_dx, dx, KERNELS[num.kernel])
+        solver = PressureSolver(num.ppe_solver, num.ppe_rtol, num.ppe_maxiter,
+                                num.ppe_rebuild_every)
+        densities = [f.density for f in scene.fluids]
+        return cls(
+            scene=scene, dx=dx, numerics=num, particles=ps, h=h, n0=n0,
+            closure=make_closure(scene.turbulence_model, scene.cs, num.c_i, dx),
+            surface=(FreeSurface(num.free_surface_threshold, n0) if scene.free_surface
+                     else PinnedLevel()),
+            source=make_source(num, n0, ps.n),
+            ppe=PressureEquation(ps, solver),
+            floor=FLOORS[num.pressure_floor](),
+            gradient=PressureGradient(num.pressure_gradient),
+            position=CentralUpdate() if num.position_update == "central" else ProjectedUpdate(),
+            shifting=FickianShifting(num.shifting, h) if num.shifting > 0.0 else NoShifting(),
+            guard=WallGuard(solid_cells(scene, dx)) if num.wall_guard else NoWallGuard(),
+            interfaces=(InterfaceFlags(densities, num.interface_tolerance)
+                        if len(scene.fluids) > 1 else NoInterfaces()),
+            losses=Losses(ps, scene.domain(), scene.lost_volume_limit,
+                          [f.name for f in scene.fluids], dx))
+
+    @property
+    def solver(self) -> PressureSolver:
+        return self.ppe.solver
+
+    @property
+    def wall_corrections(self) -> int:
+        """Fluid particles the wall guard has put back so far."""
+        return self.guard.corrections
+
+    # -- the step -------------------------------------------------------------------------
+
+    def step(self, dt: float) -> tuple[StepInfo, Diagnostics]:
+        """Advance the particles by dt (s); returns the solve's figures and the diagnostics."""
+        diag = Diagnostics()
+        start = self.predict(dt, diag)
+        nb, geom = self.locate("neighbours")
+        n_star, mixed, surface = self.densities(nb, geom)
+        sol = self.solve_pressure(nb, geom, n_star, surface, dt)
+        self.correct(nb, geom, dt)
+        self.move(nb, geom, start, n_star, surface, dt)
+        self.diagnose(diag, n_star, mixed, surface)
+        self.steps_done += 1
+        return StepInfo(dt, sol.iterations, sol.residual), diag
+
+    def locate(self, phase):
+        """Neighbour list and pair geometry at the current positions."""
+        t0 = time.perf_counter()
+        ps, code = self.particles, KERNELS[self.numerics.kernel]
+        nb = find_neighbours(ps.x, ps.y, 2.0 * self.h)
+        geom = pair_geometry(ps.x, ps.y, *nb, self.h, code)
+        self.timers[phase] += time.perf_counter() - t0
+        return nb, geom
+
+    def predict(self, dt, diag):
+        """u* = u + (g + laminar viscosity (eq 13) + SPS stress (eq 14-15)) dt at r_t, and
+        r* = r + u* dt (eq 4-5). Returns the start-of-step (x, y, u, v) of the fluid."""
+        ps = self.particles
+        nf = ps.nfluid
+        gx, gy = self.scene.gravity
+        nb, geom = self.locate("neighbours")
+        t0 = time.perf_counter()
+        ax, ay = viscous_acceleration(*nb, *geom[:2], geom[3], ps.vol, ps.rho, ps.nu,
+                                      ps.u, ps.v, nf)
+        tx, ty, diag.nu_t = self.closure.acceleration(ps, nb, geom)
+        if tx is not None:
+            ax += tx
+            ay += ty
+        start = (ps.x[:nf].copy(), ps.y[:nf].copy(), ps.u[:nf].copy(), ps.v[:nf].copy())
+        x0, y0, u0, v0 = start
+        ps.u[:nf] = u0 + (ax + gx) * dt
+        ps.v[:nf] = v0 + (ay + gy) * dt
+        ps.x[:nf] = x0 + ps.u[:nf] * dt
+        ps.y[:nf] = y0 + ps.v[:nf] * dt
+        self.timers["prediction"] += time.perf_counter() - t0
+        return start
+
+    def densities(self, nb, geom):
+        """n* (eq 7), the Shepard mixed density (eq 10; the walls take the adjacent fluid's)
+        and the free surface (4.2) at r*."""
+        ps = self.particles
+        t0 = time.perf_counter()
+        w0 = kernel_w(0.0, self.h, KERNELS[self.numerics.kernel])
+        n_star = number_density(*nb, geom[2], w0)
+        is_fluid = ps.kind == KIND_FLUID
+        mixed = shepard_fluid_density(*nb, geom[2], w0, ps.rho0, is_fluid, ps.rho0.min())
+        ps.rho[ps.nfluid:] = mixed[ps.nfluid:]
+        surface = self.surface.detect(ps, nb, geom[2], w0, is_fluid)
+        self.timers["ppe_assembly"] += time.perf_counter() - t0
+        return n_star, mixed, surface
+
+    def solve_pressure(self, nb, geom, n_star, surface, dt):
+        """The unified PPE (eq 7, 12) on fluid and wall particles, P = 0 on the surface."""
+        ps = self.particles
+        t0 = time.perf_counter()
+        source = self.source.rhs(ps, nb, geom, n_star, dt)
+        system = self.ppe.assemble(ps, nb, geom, surface, source)
+        t1 = time.perf_counter()
+        self.timers["ppe_assembly"] += t1 - t0
+        sol = self.ppe.solve(ps, system, surface, self.steps_done)
+        self.floor.apply(ps.p, nb, surface)
+        self.ppe.mirror_dummies(ps)
+        self.timers["ppe_solve"] += time.perf_counter() - t1
+        return sol
+
+    def correct(self, nb, geom, dt):
+        """u(t+dt) = u* - (grad P / rho) dt at r* (eq 8, 11)."""
+        ps = self.particles
+        t0 = time.perf_counter()
+        pax, pay = self.gradient.acceleration(ps, nb, geom)
+        ps.u[:ps.nfluid] += pax * dt
+        ps.v[:ps.nfluid] += pay * dt
+        self.timers["correction"] += time.perf_counter() - t0
+
+    def move(self, nb, geom, start, n_star, surface, dt):
+        """Positions at t + dt, the source's density advanced, shifting, the wall guard."""
+        ps = self.particles
+        t0 = time.perf_counter()
+        self.position.move(ps, start, dt)
+        self.source.advance(ps, nb, geom, n_star, surface, dt)
+        self.shifting.apply(ps, nb, geom, surface, dt, self.source)
+        self.guard.apply(ps, start, self.source)
+        self.losses.hold(ps)
+        self.timers["correction"] += time.perf_counter() - t0
+
+    def diagnose(self, diag, n_star, mixed, surface):
+        ps = self.particles
+        nf = ps.nfluid
+        diag.lost = self.losses.lost
+        diag.density = ps.rho0[:nf] * n_star[:nf] / self.n0
+        diag.interface = self.interfaces.flags(mixed[:nf], ps.rho0[:nf])
+        diag.surface = surface[:nf]
+
+    # -- time step, checks, checkpoints ---------------------------------------------------
+
+    def time_step(self, t_left: float) -> tuple[float, str]:
+        """dt from the advective, viscous and body-force limits; returns (dt, binding limit)."""
+        ps, num, h = self.particles, self.numerics, self.h
+        nf = ps.nfluid
+        speed2 = ps.u[:nf] ** 2 + ps.v[:nf] ** 2
+        ballistic = self.surface.ballistic
+        if ballistic is not None and ballistic.any() and not ballistic.all():
+            # a particle with no fluid neighbour flies ballistically: it cannot make the
+            # pressure solve unstable, so it does not set the step for all (spray)
+            speed2 = speed2[~ballistic]
+        umax = float(np.sqrt(speed2.max())) if nf else 0.0
+        nu_max = float(ps.nu[:nf].max()) if nf else 0.0
+        nu_t = self.closure.nu_t
+        if nu_t is not None and len(nu_t):
+            nu_max += float(nu_t.max())
+        g = math.hypot(*self.scene.gravity)
+        limits = {"dt_max": num.dt_max}
+        if umax > 0:
+            limits["cfl"] = num.cfl * h / umax
+        if nu_max > 0:
+            limits["viscous"] = num.visc_factor * h * h / nu_max
+        if g > 0:
+            limits["force"] = num.force_factor * math.sqrt(h / g)
+        name = min(limits, key=limits.get)
+        dt = limits[name]
+        if t_left < dt * (1 + 1e-9):
+            return t_left, "output"
+        if t_left < 2 * dt:  # two even steps rather than one full and one sliver
+            return 0.5 * t_left, "output"
+        return dt, name
+
+    def check(self, t: float, step: int) -> list:
+        """Stop with :class:`Divergence` on NaN or runaway particles, or once a fluid has
+        lost more than the scene's limit; remove particles that left the domain
+        (:class:`~mfisph.simulation.losses.Losses`) and return one message for each."""
+        ps = self.particles
+        nf = ps.nfluid
+        for name, arr in (("x", ps.x), ("y", ps.y), ("u", ps.u), ("v", ps.v), ("p", ps.p)):
+            if not np.all(np.isfinite(arr[:nf])):
+                raise Divergence(f"t = {t:.4f} s, step {step}: non-finite {name}")
+        msgs = self.losses.remove_escaped(ps, t, step)
+        speed = float(np.sqrt(ps.u[:nf] ** 2 + ps.v[:nf] ** 2).max()) if nf else 0.0
+        if speed > self.numerics.max_speed:
+            raise Divergence(f"t = {t:.4f} s, step {step}: speed {speed:.3g} m/s exceeds "
+                             f"max_speed = {self.numerics.max_speed} m/s")
+        return msgs
+
+    def state_dict(self) -> dict:
+        """Everything beyond the particle fields that a resumed run needs to repeat the
+        uninterrupted one bitwise (arrays and ints; names as stored in checkpoints)."""
+        state = {}
+        for term in (self.closure, self.surface, self.source, self.ppe, self.losses):
+            state.update(term.state_dict())
+        state["wall_corrections"] = self.guard.corrections
+        state["steps_done"] = self.steps_done
+        return state
+
+    def load_state(self, state):
+        """Restore :meth:`state_dict` (after the particle fields have been restored)."""
+        for term in (self.closure, self.surface, self.source, self.ppe):
+            term.load_state(state)
+        self.losses.load_state(state, self.particles)
+        self.guard.corrections = int(state["wall_corrections"])
+        self.steps_done = int(state["steps_done"])
+
+    @property
+    def bounds(self):
+        return self.scene.tank_bounds()

@@ -1,0 +1,1 @@
+"""Sweeps over runs: benchmark, stability envelope, validation against theory, gallery."""

@@ -1,0 +1,268 @@
+"""Run time against error: the table and Pareto plot of ``snakemake benchmark``.
+
+Errors are measured against references no run is tuned to: the two-layer theory of the
+dense front's head speed (:mod:`mfisph.theory`, 0.446 m/s for the paper's tank; measured as
+:func:`mfisph.analysis.measures.head_speed`), and the finest run of the sweep (front position at the
+snapshot times and the L1 difference of the heavy-fluid thickness profile).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from mfisph.analysis.measures import (
+    frame_index,
+    front_series,
+    head_speed,
+    heavy_thickness,
+    theory_head_speed,
+)
+from mfisph.defaults import Numerics
+from mfisph.io.tables import write_rows
+from mfisph.io.trajectory import open_trajectory, partial_path
+
+
+def _profile(ds, k, edges):
+    return heavy_thickness(ds["x"].values[k], ds["y"].values[k], ds["fluid"].values,
+                           ds["kind"].values, 0, edges, float(ds.attrs["dx"]))
+
+
+def summarise(files, reference, out_csv, times=(1.08, 2.155)):
+    """One row per run: cost figures from the file attributes, errors against the
+    reference run and theory. Returns the rows."""
+    ref = open_trajectory(reference)
+    edges = np.linspace(0.0, 1.0, 26)
+    ref_front = front_series(ref)
+    rows = []
+    for f in files:
+        f = Path(f)
+        if not f.exists() and partial_path(f).exists():
+            # a run that diverged: record how far it got, no errors
+            import netCDF4
+
+            with netCDF4.Dataset(partial_path(f)) as nc:
+                rows.append({"run": f.stem, "dx": float(nc.dx), "cfl": float(nc.numerics_cfl),
+                             "ppe_rtol": float(nc.numerics_ppe_rtol),
+                             "outcome": f"diverged at t = {float(nc['time'][:].max()):.2f} s",
+                             "front_err_vs_finest_m": np.nan,
+                             "front_speed_err_vs_theory": np.nan, "wall_time_s": np.nan})
+            continue
+        ds = open_trajectory(f)
+        xf = front_series(ds)
+        phases = json.loads(ds.attrs.get("phase_times_s", "{}"))
+        row = {
+            "run": Path(f).stem,
+            "dx": float(ds.attrs["dx"]),
+            "cfl": float(ds.attrs["numerics_cfl"]),
+            "ppe_rtol": float(ds.attrs["numerics_ppe_rtol"]),
+            "n_fluid": int(ds.attrs["n_fluid_particles"]),
+            "steps": int(ds.attrs["n_steps"]),
+            "wall_time_s": float(ds.attrs["wall_time_s"]),
+            "particle_steps_per_s": float(ds.attrs["particle_steps_per_s"]),
+            "peak_memory_mb": float(ds.attrs.get("peak_memory_mb", np.nan)),
+            "front_speed": head_speed(ds),
+            "theory_speed": theory_head_speed(ds),
+            "outcome": "finished",
+        }
+        for name, v in phases.items():
+            row[f"time_{name}_s"] = v
+        row["front_speed_err_vs_theory"] = float(
+            row["front_speed"] / row["theory_speed"] - 1.0)
+        errs, l1s = [], []
+        for s in times:
+            k = frame_index(ds, s)
+            kr = frame_index(ref, s)
+            errs.append(abs(xf[k] - ref_front[kr]))
+            l1s.append(float(np.abs(_profile(ds, k, edges) - _profile(ref, kr, edges)).mean()))
+            row[f"front_at_{s:g}"] = float(xf[k])
+        row["front_err_vs_finest_m"] = float(np.mean(errs))
+        row["thickness_l1_vs_finest_m"] = float(np.mean(l1s))
+        rows.append(row)
+        ds.close()
+    ref.close()
+    write_rows(rows, out_csv, first="run")
+    return rows
+
+
+_DEFAULT = Numerics()
+
+
+def observed_order(rows):
+    """Order of convergence of the front error against the finest run, from a log fit."""
+    pts = [(r["dx"], r["front_err_vs_finest_m"]) for r in rows
+           if r["front_err_vs_finest_m"] > 0 and r["cfl"] == _DEFAULT.cfl
+           and r["ppe_rtol"] == _DEFAULT.ppe_rtol]
+    if len(pts) < 2:
+        return np.nan
+    dx, e = np.log(np.array(pts)).T
+    return float(np.polyfit(dx, e, 1)[0])
+
+
+def pareto_plot(rows, out, default_cfl=_DEFAULT.cfl, default_rtol=_DEFAULT.ppe_rtol):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import matplotlib.ticker  # noqa: F401
+
+    fig, axs = plt.subplots(1, 2, figsize=(10, 4))
+    base = [r for r in rows if r["cfl"] == default_cfl and r["ppe_rtol"] == default_rtol]
+    groups = {"resolution": base}
+    for dx in sorted({r["dx"] for r in rows if r["cfl"] != default_cfl
+                      or r["ppe_rtol"] != default_rtol}):
+        ref = [r for r in base if r["dx"] == dx]
+        groups[f"cfl, dx = {dx:g}"] = ref + [r for r in rows if r["dx"] == dx
+                                             and r["cfl"] != default_cfl]
+        groups[f"PPE rtol, dx = {dx:g}"] = ref + [r for r in rows if r["dx"] == dx
+                                                 and r["ppe_rtol"] != default_rtol]
+    for ax, key, label in ((axs[0], "front_err_vs_finest_m", "front error vs finest run (m)"),
+                           (axs[1], "front_speed_err_vs_theory",
+                            "front speed error vs theory (fraction)")):
+        plotted = False
+        for name, rs in groups.items():
+            # the reference run has zero error against itself: leave it off the log axis
+            rs = sorted((r for r in rs if np.isfinite(r[key]) and r[key] > 0),
+                        key=lambda r: r["wall_time_s"])
+            if rs:
+                plotted = True
+                ax.plot([r["wall_time_s"] for r in rs], [max(r[key], 1e-4) for r in rs], "o-",
+                        label=name)
+        d = [r for r in rows if r["cfl"] == default_cfl and r["ppe_rtol"] == default_rtol
+             and r["dx"] == 0.01]
+        if d and np.isfinite(d[0][key]):
+            ax.plot(d[0]["wall_time_s"], max(d[0][key], 1e-4), "k*", ms=14,
+                    label="default (dx = 0.01)")
+        if plotted:
+            ax.set_xscale("log")
+            ax.set_yscale("log")
+            ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+            ax.yaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+        ax.set_xlabel("wall time (s)")
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    from mfisph.analysis.figures import save
+
+    save(fig, out, pdf=False)
+
+
+SKIP_CASES = {
+    # name: (scene, run options, what is skipped relative to its partner)
+    "lock_turbulence_on": ("lock_exchange", {"turbulence": "on"}, ""),
+    "lock_turbulence_off": ("lock_exchange", {"turbulence": "off"},
+                            "no velocity gradient, strain rate, eddy viscosity or SPS stress"),
+    "two_fluids_at_rest": ("stratified_rest", {}, ""),
+    "one_fluid_at_rest": ("still_tank", {}, "no interface identification (paper 4.3)"),
+}
+
+
+def skip_savings(scene_dir, out_csv, dx=0.02, t_end=0.5, repeats=3):
+    """Median per-step cost of each case in :data:`SKIP_CASES`, by phase, to a CSV."""
+    import tempfile
+
+    from mfisph.case.scene import load_scene
+    from mfisph.simulation.runner import run
+
+    rows = []
+    for name, (scene_name, opts, skipped) in SKIP_CASES.items():
+        scene = load_scene(Path(scene_dir) / f"{scene_name}.yaml").with_run_options(
+            dx=dx, t_end=t_end, **opts)
+        per_step, phases = [], []
+        for _ in range(repeats):
+            with tempfile.TemporaryDirectory() as tmp:
+                res = run(scene, Path(tmp) / "s.nc", progress=False, checkpoint_every=None)
+            per_step.append(res.wall_time_s / res.n_steps)
+            phases.append({k: v / res.n_steps for k, v in res.timers.items()})
+        row = {"case": name, "scene": scene_name, "dx": dx, "n_fluid": res.n_fluid,
+               "skipped": skipped, "ms_per_step_median": 1e3 * float(np.median(per_step))}
+        for k in phases[0]:
+            row[f"ms_{k}"] = 1e3 * float(np.median([p[k] for p in phases]))
+        rows.append(row)
+    write_rows(rows, out_csv, first="case")
+    return rows
+
+
+def scaling(scene_path, out_csv, out_png, dxs=(0.01, 0.0071, 0.005, 0.0035, 0.0025),
+            warmup=30, steps=40, repeats=3):
+    """Per-step cost against particle count: the lock exchange advanced ``warmup`` steps from
+    rest, then ``repeats`` blocks of ``steps`` steps timed; medians to a CSV, a log-log plot
+    with the fitted exponent, and the exponent returned. Threads: whatever Numba is given."""
+    import time
+
+    import numba
+    from threadpoolctl import threadpool_limits
+
+    from mfisph.case.scene import load_scene
+    from mfisph.simulation.model import Model
+
+    rows = []
+    blas = threadpool_limits(limits=1, user_api="blas")  # as simulation.run does
+    for dx in dxs:
+        scene = load_scene(scene_path).with_run_options(dx=dx)
+        model = Model.from_scene(scene)
+        for _ in range(warmup):
+            model.step(model.time_step(1.0)[0])
+        blocks, phases, its = [], [], []
+        for _ in range(repeats):
+            before = dict(model.timers)
+            it0 = model.solver.total_iterations
+            t0 = time.perf_counter()
+            for _ in range(steps):
+                model.step(model.time_step(1.0)[0])
+            blocks.append((time.perf_counter() - t0) / steps)
+            phases.append({k: (v - before.get(k, 0.0)) / steps for k, v in model.timers.items()})
+            its.append((model.solver.total_iterations - it0) / steps)
+        nf = model.particles.nfluid
+        med = float(np.median(blocks))
+        row = {"dx": dx, "n_fluid": nf, "n_particles": model.particles.n,
+               "threads": numba.get_num_threads(), "ms_per_step_median": 1e3 * med,
+               "ms_per_step_min": 1e3 * min(blocks), "ms_per_step_max": 1e3 * max(blocks),
+               "particle_steps_per_s": nf / med,
+               "ppe_iterations_per_step": float(np.median(its))}
+        for k in phases[0]:
+            row[f"ms_{k}"] = 1e3 * float(np.median([p[k] for p in phases]))
+        rows.append(row)
+    blas.restore_original_limits()
+    n = np.array([r["n_fluid"] for r in rows], float)
+    t = np.array([r["ms_per_step_median"] for r in rows])
+    expo = float(np.polyfit(np.log(n), np.log(t), 1)[0]) if len(rows) > 1 else np.nan
+    for r in rows:
+        r["fitted_exponent"] = expo
+    write_rows(rows, out_csv, first="dx")
+
+    scaling_plot(rows, out_png)
+    return rows, expo
+
+
+def scaling_plot(rows, out_png):
+    """Log-log per-step cost against N, with the phase split and the issue-4 targets."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import matplotlib.ticker as mticker
+
+    n = np.array([float(r["n_fluid"]) for r in rows])
+    t = np.array([float(r["ms_per_step_median"]) for r in rows])
+    expo = float(np.polyfit(np.log(n), np.log(t), 1)[0])
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    ax.loglog(n, t, "o-", label=f"mfisph, {rows[0]['threads']} thread(s): N^{expo:.2f}")
+    for key, lab in (("ms_ppe_solve", "PPE solve"), ("ms_neighbours", "neighbours")):
+        ax.loglog(n, [float(r[key]) for r in rows], ".--", label=lab)
+    ax.loglog(n, t[0] * (n / n[0]) ** 1.15, "k:", label="N^1.15 (target bound)")
+    ax.loglog(n, n / 5e5 * 1e3, "r:", label="5e5 particle-steps/s (target)")
+    ax.xaxis.set_minor_formatter(mticker.NullFormatter())
+    ax.set_xticks(n)
+    ax.set_xticklabels([f"{v:.3g}" for v in n])
+    ax.set_xlabel("fluid particles N")
+    ax.set_ylabel("wall time per step (ms)")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    from mfisph.analysis.figures import save
+
+    save(fig, out_png, pdf=False)

@@ -1,0 +1,251 @@
+"""The gallery of standard scenes beyond the paper's tanks (``snakemake -j2 gallery``).
+
+Each case is a shipped scene (``config/scenes/<case>.yaml``) with a published or analytic
+answer; :data:`CASES` maps the scene name to the object that measures a run against it
+(``row``: one table row of figures; ``plot``: one figure of every resolution run). A run
+that diverged is analysed up to where it stopped and says so in its row and legend.
+
+- ``dam_break``: surge front on the bed against Martin & Moyce (1952) and Koshizuka & Oka
+  (1996), with Ritter's shallow-water bound (:func:`mfisph.theory.ritter_front`).
+- ``standing_wave``: first-mode sloshing period against linear theory
+  (:func:`mfisph.theory.standing_wave_period`) over the first 2.25 periods, the amplitude
+  lost per half period there (the scheme's numerical damping: viscous decay at nu = 1e-6 is
+  1e-5 per period; a negative loss is energy created), and when the surface signal first
+  exceeds 1.5 times its start (a breakdown).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from mfisph.analysis.measures import column_profile, fluid_mask
+from mfisph.io.tables import write_rows
+from mfisph.io.trajectory import open_trajectory, partial_path
+from mfisph.studies.reference_data import KOSHIZUKA_OKA_1996, MARTIN_MOYCE_1952
+from mfisph.theory import ritter_front, standing_wave_period
+
+
+def _open(path):
+    """(dataset, finished?, failure message) for a run output or its .partial."""
+    p = Path(path)
+    src = p if p.exists() else partial_path(p)
+    ds = open_trajectory(src)
+    return ds, p.exists(), str(ds.attrs.get("failure", ""))
+
+
+def _fluid(ds):
+    m = fluid_mask(ds)
+    if "flags" in ds:
+        return m, (ds["flags"].values[:, m] & 4) > 0
+    return m, np.zeros((ds.sizes["time"], int(m.sum())), dtype=bool)
+
+
+def _finish(fig, ax, out, xlabel, ylabel, title):
+    """Labels, grid, the legend beside the axes, and the PNG."""
+    from mfisph.analysis.figures import save
+
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize=9)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    save(fig, out, pdf=False)
+
+
+class DamBreak:
+    """Surge front z (m): the furthest fluid particle of the bottom two rows (y < 2 dx), plus
+    dx/2, from the left wall; scaled Z = z/a, T = t sqrt(2 g/a), a the column width."""
+
+    window = (2.5, 3.4)
+    """T range compared with Martin & Moyce: after their gate's opening, whose lag the
+    start of their record carries (the front of every simulation leads it there), and
+    before the surge reaches the far wall at Z = 5."""
+    tolerance = 0.10
+    """Largest relative difference from Martin & Moyce in the window that counts as agreement
+    (their record and Koshizuka & Oka's differ by about 5 % there)."""
+
+    @staticmethod
+    def series(ds):
+        dx = float(ds.attrs["dx"])
+        m, lost = _fluid(ds)
+        x0 = ds["x"].values[0][m]
+        a = float(x0.max() - x0.min()) + dx
+        g = float(np.hypot(*np.atleast_1d(ds.attrs["gravity"]).astype(float)))
+        xs, ys = ds["x"].values[:, m], ds["y"].values[:, m]
+        bed = (ys < 2 * dx) & ~lost
+        z = np.array([xs[k][bed[k]].max() if bed[k].any() else np.nan
+                      for k in range(xs.shape[0])]) + 0.5 * dx - (x0.min() - 0.5 * dx)
+        t = ds["time"].values
+        return t * math.sqrt(2 * g / a), z / a, a
+
+    def row(self, path) -> dict:
+        ds, finished, failure = _open(path)
+        T, Z, a = self.series(ds)
+        ref_t, ref_z = MARTIN_MOYCE_1952["T"], MARTIN_MOYCE_1952["Z"]
+        sel = (ref_t >= self.window[0]) & (ref_t <= self.window[1]) & (ref_t <= T[-1])
+        err = np.interp(ref_t[sel], T, Z) / ref_z[sel] - 1.0 if sel.any() else np.array([])
+        dx = float(ds.attrs["dx"])
+        row = {"case": "dam_break", "run": Path(path).stem, "dx": dx,
+               "finished": finished, "failure": failure, "T_reached": float(T[-1]),
+               "column_width_m": a,
+               "max_error_vs_martin_moyce": float(np.abs(err).max()) if err.size else np.nan,
+               "errors_at_T": "; ".join(f"T={tt:.3f}: {100 * e:+.1f} %"
+                                        for tt, e in zip(ref_t[sel], err)),
+               "above_ritter_bound": float(np.nanmax(Z - ritter_front(T))),
+               "n_lost_particles": int(np.sum(ds.attrs.get("n_lost_particles", 0))),
+               "n_wall_corrections": int(ds.attrs.get("n_wall_corrections", -1)),
+               "wall_time_s": float(ds.attrs.get("wall_time_s", np.nan))}
+        row["agrees"] = bool(finished and row["max_error_vs_martin_moyce"] <= self.tolerance
+                             and row["above_ritter_bound"] <= dx / a)
+        ds.close()
+        return row
+
+    def plot(self, paths, out):
+        import matplotlib.pyplot as plt
+
+        fig, ax = plt.subplots(figsize=(6.4, 4.2))
+        tmax = 0.0
+        far = None
+        for p in sorted(paths, key=lambda q: -_open(q)[0].attrs["dx"]):
+            ds, finished, failure = _open(p)
+            T, Z, a = self.series(ds)
+            tmax = max(tmax, float(T[-1]))
+            label = f"mfisph, dx = {float(ds.attrs['dx']):g} m"
+            if not finished:
+                label += f" (stopped at T = {T[-1]:.2f})"
+            ax.plot(T, Z, lw=1.4, label=label)
+            fluid = fluid_mask(ds)
+            walls = (ds["kind"].values == 1) & (ds["y"].values[0] > 0) \
+                & (ds["x"].values[0] > ds["x"].values[0][fluid].max())
+            if walls.any():
+                x0 = ds["x"].values[0][fluid].min() - 0.5 * float(ds.attrs["dx"])
+                far = (ds["x"].values[0][walls].min() - 0.5 * float(ds.attrs["dx"]) - x0) / a
+            ds.close()
+        mm, ko = MARTIN_MOYCE_1952, KOSHIZUKA_OKA_1996
+        ax.plot(mm["T"], mm["Z"], "ks", mfc="none", ms=6, label="Martin & Moyce (1952)")
+        ax.plot(ko["T"], ko["Z"], "k^", mfc="none", ms=6, label="Koshizuka & Oka (1996)")
+        tt = np.linspace(0, max(tmax, 4.0), 50)
+        ax.plot(tt, ritter_front(tt), "k--", lw=0.8, label=r"Ritter: $Z = 1 + \sqrt{2}\,T$")
+        ax.axvspan(*self.window, color="0.9", zorder=0, label="compared window")
+        if far is not None:
+            ax.axhline(far, color="0.4", lw=0.8, ls=":")
+            ax.annotate("far wall", (0.1, far), xytext=(0, 3), textcoords="offset points",
+                        fontsize=8, color="0.3")
+        ax.set_xlim(0, max(tmax, 4.0))
+        ax.set_ylim(0.8, (far or 6.0) + 0.6)
+        _finish(fig, ax, out, r"$T = t\,\sqrt{2g/a}$", r"surge front $Z = z/a$",
+                "dam break, square column (a = column width)")
+
+
+class StandingWave:
+    """First-mode sloshing: the surface height in the first tenth of the tank minus that in
+    the last tenth (column tops, :func:`mfisph.analysis.measures.column_profile`), its period from
+    the zero crossings and its amplitude per half period."""
+
+    tolerance = 0.03
+    """Relative period error that counts as agreement."""
+
+    @staticmethod
+    def series(ds):
+        dx = float(ds.attrs["dx"])
+        m, lost = _fluid(ds)
+        x0 = ds["x"].values[0][m]
+        lo, hi = float(x0.min()) - 0.5 * dx, float(x0.max()) + 0.5 * dx
+        length = hi - lo
+        edges = np.array([lo, lo + 0.1 * length, hi - 0.1 * length, hi])
+        sig = []
+        for k in range(ds.sizes["time"]):
+            keep = m.copy()
+            keep[m] = ~lost[k]
+            top = column_profile(ds["x"].values[k], ds["y"].values[k], keep, edges, dx)
+            sig.append(top[0] - top[2])
+        top0 = column_profile(ds["x"].values[0], ds["y"].values[0], m,
+                              np.linspace(lo, hi, 21), dx)
+        return ds["time"].values, np.asarray(sig), length, float(np.mean(top0))
+
+    periods = 2.25
+    """The period and the damping are measured over this many theory periods."""
+
+    def row(self, path) -> dict:
+        ds, finished, failure = _open(path)
+        t, s, length, depth = self.series(ds)
+        theory = standing_wave_period(length, depth)
+        s = s - s[t <= theory].mean()
+        bad = np.flatnonzero(np.abs(s) > 1.5 * abs(s[0]))
+        breakdown = float(t[bad[0]]) if bad.size else np.nan
+        win = t <= self.periods * theory
+        tw, sw = t[win], s[win]
+        i = np.flatnonzero(np.sign(sw[1:]) != np.sign(sw[:-1]))
+        zc = tw[i] - sw[i] * (tw[i + 1] - tw[i]) / (sw[i + 1] - sw[i])
+        period = float(2 * np.mean(np.diff(zc))) if len(zc) > 1 else np.nan
+        amp = [float(np.abs(sw[(tw >= zc[j]) & (tw < zc[j + 1])]).max())
+               for j in range(len(zc) - 1)]
+        loss = (float(1 - (amp[-1] / amp[0]) ** (1.0 / (len(amp) - 1))) if len(amp) > 1
+                else np.nan)
+        row = {"case": "standing_wave", "run": Path(path).stem, "dx": float(ds.attrs["dx"]),
+               "finished": finished, "failure": failure, "t_reached": float(t[-1]),
+               "length_m": length, "depth_m": depth, "period_s": period,
+               "theory_period_s": theory, "period_error": period / theory - 1.0,
+               "amplitude_loss_per_half_period": loss,
+               "breakdown_t_s": breakdown,
+               "n_lost_particles": int(np.sum(ds.attrs.get("n_lost_particles", 0))),
+               "wall_time_s": float(ds.attrs.get("wall_time_s", np.nan))}
+        row["agrees"] = bool(finished and abs(row["period_error"]) <= self.tolerance
+                             and not np.isfinite(breakdown))
+        ds.close()
+        return row
+
+    def plot(self, paths, out):
+        import matplotlib.pyplot as plt
+
+        fig, ax = plt.subplots(figsize=(6.8, 3.8))
+        theory = None
+        for p in sorted(paths, key=lambda q: -_open(q)[0].attrs["dx"]):
+            ds, finished, failure = _open(p)
+            t, s, length, depth = self.series(ds)
+            theory = standing_wave_period(length, depth)
+            label = f"mfisph, dx = {float(ds.attrs['dx']):g} m"
+            if not finished:
+                label += f" (diverged at t = {t[-1]:.2f} s)"
+            ax.plot(t / theory, s, lw=1.2, label=label)
+            a0 = s[0] - np.mean(s)
+            ds.close()
+        if theory is not None:
+            tt = np.linspace(0, ax.get_xlim()[1], 400)
+            ax.plot(tt, a0 * np.cos(2 * np.pi * tt), "k--", lw=0.8,
+                    label=f"linear theory, period {theory:.3f} s")
+        _finish(fig, ax, out, r"$t / T_{\mathrm{theory}}$",
+                r"$\eta_{\mathrm{left}} - \eta_{\mathrm{right}}$ (m)", "standing wave, first mode")
+
+
+CASES = {"dam_break": DamBreak(), "standing_wave": StandingWave()}
+
+
+def case_of(path) -> str:
+    """The gallery case of a run output, from its scene attribute."""
+    ds, _, _ = _open(path)
+    name = str(ds.attrs.get("scene", ""))
+    ds.close()
+    if name not in CASES:
+        raise ValueError(f"{path}: scene {name!r} is not a gallery case "
+                         f"({', '.join(CASES)})")
+    return name
+
+
+def summarise(paths, table, plot_dir):
+    """One table row per run; one figure per case, ``<plot_dir>/<case>.png``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    by_case = {}
+    for p in paths:
+        by_case.setdefault(case_of(p), []).append(p)
+    rows = []
+    for case, ps in by_case.items():
+        rows += [CASES[case].row(p) for p in ps]
+        CASES[case].plot(ps, Path(plot_dir) / f"{case}.png")
+    write_rows(rows, table, first="case")
+    return rows

@@ -1,0 +1,100 @@
+"""The stability envelope: classify stress runs by checks, not by eye.
+
+A run is *stable* when it reached its end time (the solver stops on NaN, escape, runaway
+speed, PPE failure, a collapsing step or a fluid that lost more of its volume out of the
+domain than the scene allows, naming the cause) and its record passes:
+volume of each fluid within 1 %; no fluid particle beyond a wall face; total mechanical
+energy never above its initial value by more than 1 % of the potential energy released
+(still cases: of rho g H^2/2 per unit width); for still cases, a spurious speed below 5 % of
+sqrt(g H).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import netCDF4
+import numpy as np
+
+from mfisph.analysis.measures import energy_budget, fluid_mask, fluid_volumes
+from mfisph.io.tables import write_rows
+from mfisph.io.trajectory import open_trajectory, partial_path
+
+
+def classify(path, still=False, depth=0.25):
+    """Row of checks for one stress run (finished ``path`` or its ``.partial``)."""
+    p = Path(path)
+    src = p if p.exists() else partial_path(p)
+    row = {"run": p.stem, "finished": p.exists()}
+    if not src.exists():
+        row.update(outcome="no output")
+        return row
+    with netCDF4.Dataset(src) as nc:
+        row["failure"] = getattr(nc, "failure", "")
+        row["dx"] = float(nc.dx)
+        row["cfl"] = float(nc.numerics_cfl)
+        row["jitter"] = float(nc.numerics_initial_jitter)
+        row["density_ratio"] = float(max(nc.fluid_densities) / min(nc.fluid_densities)) \
+            if np.size(nc.fluid_densities) > 1 else 1.0
+        row["t_reached"] = float(nc["time"][:].max())
+        row["wall_corrections"] = int(getattr(nc, "n_wall_corrections", -1))
+        row["lost_volume_fraction"] = float(np.max(getattr(nc, "lost_volume_fraction", 0.0)))
+    ds = open_trajectory(src)
+    vol = fluid_volumes(ds)
+    row["volume_change"] = float(np.abs(vol - vol[0]).max() / vol[0].min())
+    ek, ep, lost = energy_budget(ds)
+    scale = max(-ep.min(), 1000 * 9.81 * depth ** 2 / 2 * 0.01 if still else 0, 1e-9)
+    row["energy_excess"] = float((ek + ep).max() / scale)
+    m = fluid_mask(ds)
+    sp = np.hypot(ds["u"].values[-1, m], ds["v"].values[-1, m])
+    row["max_speed_end"] = float(sp.max())
+    ok = row["finished"] and row["volume_change"] <= 0.01 and row["energy_excess"] <= 0.01
+    if still:
+        ok = ok and row["max_speed_end"] < 0.05 * np.sqrt(9.81 * depth)
+    row["outcome"] = "stable" if ok else ("diverged" if not row["finished"] else "failed checks")
+    ds.close()
+    return row
+
+
+def summarise(files, out_csv, out_png, still_names=("stratified",)):
+    rows = [classify(f, still=any(s in Path(f).stem for s in still_names)) for f in files]
+    write_rows(rows, out_csv, first="run")
+    _plot(rows, out_png)
+    return rows
+
+
+def _plot(rows, out):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    colours = {"stable": "#38a169", "failed checks": "#d69e2e", "diverged": "#e53e3e",
+               "no output": "0.6"}
+    fig, axs = plt.subplots(1, 2, figsize=(10, 3.8))
+    cfl = [r for r in rows if r["run"].startswith("cfl")]
+    for r in cfl:
+        axs[0].scatter(r.get("dx", np.nan), r.get("cfl", np.nan), s=160,
+                       c=colours[r["outcome"]], edgecolor="k")
+        axs[0].annotate(f"{r.get('t_reached', 0):.2f} s", (r.get("dx", 0), r.get("cfl", 0)),
+                        fontsize=7, xytext=(6, 4), textcoords="offset points")
+    axs[0].set_xlabel("dx (m)")
+    axs[0].set_ylabel("time-step factor cfl")
+    axs[0].set_title("time-step sweep (label: time reached)", fontsize=9)
+    rat = [r for r in rows if r["run"].startswith("ratio")]
+    for r in rat:
+        axs[1].scatter(r.get("density_ratio", np.nan), r.get("t_reached", 0), s=160,
+                       c=colours[r["outcome"]], edgecolor="k")
+    axs[1].set_xscale("log")
+    axs[1].set_xlabel("density ratio rho_heavy / rho_light")
+    axs[1].set_ylabel("time reached (s)")
+    axs[1].set_title("density-ratio sweep, dx = 0.02 m", fontsize=9)
+    for name, c in colours.items():
+        axs[1].scatter([], [], c=c, s=80, edgecolor="k", label=name)
+    axs[1].legend(fontsize=7)
+    for ax in axs:
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    from mfisph.analysis.figures import save
+
+    save(fig, out, pdf=False)

@@ -1,0 +1,80 @@
+"""Dense-front Froude number against the two-layer theory across density ratio and lock length:
+the table and plot of ``snakemake -j2 validate``.
+
+Each run is a full-depth lock release (a lock-exchange scene with another heavy density or
+lock length); its head speed is :func:`mfisph.analysis.measures.head_speed` and its reference the
+two-layer theory of :mod:`mfisph.theory` for the run's own densities and depth. The Froude
+number is referenced to the light fluid, Fr = U / sqrt(g'_l H) with g'_l = g (rho_h - rho_l)
+/ rho_l, the scaling of the dense front's Benjamin condition.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from mfisph.analysis.measures import fluid_mask, head_speed, theory_head_speed
+from mfisph.io.tables import write_rows
+from mfisph.io.trajectory import open_trajectory
+from mfisph.theory import G, lock_exchange_fronts
+
+
+def _run_row(path):
+    ds = open_trajectory(path)
+    dens = np.atleast_1d(ds.attrs["fluid_densities"]).astype(float)
+    rho_h, rho_l = float(dens[0]), float(dens.min())
+    isf = fluid_mask(ds)
+    heavy = isf & (ds["fluid"].values == 0)
+    dx = float(ds.attrs["dx"])
+    x0 = ds["x"].values[0]
+    y0 = ds["y"].values[0]
+    depth = float(y0[isf].max()) + 0.5 * dx
+    lock = float(x0[heavy].max() - x0[isf].min()) + dx
+    g = float(np.hypot(*np.atleast_1d(ds.attrs["gravity"]).astype(float)))
+    u = head_speed(ds)
+    theory = theory_head_speed(ds)
+    scale = math.sqrt(g * (rho_h - rho_l) / rho_l * depth)
+    ds.close()
+    return {"run": str(path), "rho_heavy": rho_h, "rho_light": rho_l,
+            "density_ratio": rho_l / rho_h, "lock_length_m": lock, "depth_m": depth, "dx": dx,
+            "head_speed": u, "theory_speed": theory, "froude": u / scale,
+            "froude_theory": theory / scale, "error": u / theory - 1.0}
+
+
+def summarise(files, out_csv, out_png):
+    """One row per run (see the module docstring); writes the CSV and the plot."""
+    rows = [_run_row(f) for f in files]
+    write_rows(rows, out_csv, first="run")
+    _plot(rows, out_png)
+    return rows
+
+
+def _plot(rows, out):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from mfisph.analysis.figures import save
+
+    fig, ax = plt.subplots(figsize=(6.5, 4.2))
+    r = np.linspace(0.3, 0.995, 80)
+    fr = [lock_exchange_fronts(1.0 / x, 1.0, 1.0).dense_speed / math.sqrt(G * (1.0 / x - 1.0))
+          for x in r]
+    ax.plot(r, fr, "k-", lw=1.2, label="two-layer theory (dense front)")
+    ax.axhline(0.5, color="0.5", ls=":", lw=0.8, label="Fr = 1/2")
+    locks = sorted({round(row["lock_length_m"], 3) for row in rows})
+    for lk, marker in zip(locks, "osD^v"):
+        sel = [row for row in rows if round(row["lock_length_m"], 3) == lk]
+        ax.plot([row["density_ratio"] for row in sel], [row["froude"] for row in sel], marker,
+                ms=6, mfc="none", mew=1.5, label=f"mfisph, lock {lk:g} m")
+    dxs = sorted({row["dx"] for row in rows})
+    ax.set_xlabel(r"density ratio $\rho_l / \rho_h$")
+    ax.set_ylabel(r"$U / \sqrt{g'_l H}$")
+    ax.set_title("dense-front Froude number, dx = " + ", ".join(f"{d:g}" for d in dxs) + " m",
+                 fontsize=9)
+    ax.set_ylim(0.2, 0.65)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="lower left")
+    save(fig, out, pdf=False)

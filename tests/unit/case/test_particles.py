@@ -1,0 +1,34 @@
+"""The solid lattice cells that the wall guard uses: the wall as its particles make it."""
+
+import numpy as np
+import pytest
+from conftest import SCENES
+
+from mfisph import load_scene
+from mfisph.case.particles import build_particles, solid_cells
+
+
+@pytest.mark.parametrize("dx", [0.02, 0.01])
+def test_no_fluid_particle_starts_in_a_solid_cell(dx):
+    """Every fluid particle, including the row that the ramp's 45 degree face runs through,
+    starts outside the solid cells, and every wall/dummy particle inside them."""
+    scene = load_scene(SCENES / "ramp_three_fluid.yaml").with_run_options(dx=dx)
+    ps = build_particles(scene, dx, 3)
+    cells = solid_cells(scene, dx)
+    nf = ps.nfluid
+    assert not cells.contains(ps.x[:nf], ps.y[:nf]).any()
+    assert cells.contains(ps.x[nf:], ps.y[nf:]).all()
+
+
+def test_faces_lie_half_a_spacing_from_the_fluid_rows():
+    """Flat bed: the face is y = 0; slope x + y = 0.75: a staircase whose steps are dx/2 from
+    the fluid nodes, so a particle moved 0.4 dx towards the wall is still out, 0.6 dx in."""
+    dx = 0.01
+    scene = load_scene(SCENES / "ramp_three_fluid.yaml").with_run_options(dx=dx)
+    cells = solid_cells(scene, dx)
+    assert not cells.contains(np.array([1.5]), np.array([1e-9]))[0]
+    assert cells.contains(np.array([1.5]), np.array([-1e-9]))[0]
+    # the fluid node (0.705, 0.045) on the slope line x + y = 0.75
+    x0, y0 = 0.705, 0.045
+    assert not cells.contains(np.array([x0 - 0.4 * dx]), np.array([y0]))[0]
+    assert cells.contains(np.array([x0 - 0.6 * dx]), np.array([y0]))[0]

@@ -1,0 +1,127 @@
+"""The term objects of mfisph.physics.terms: each option resolves to one term, and each no-op
+variant changes nothing while the active one does what it says."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+from conftest import SCENES
+
+from mfisph import load_scene
+from mfisph.case.particles import solid_cells
+from mfisph.physics import terms as T
+from mfisph.physics.operators import number_density_gradient
+from mfisph.physics.turbulence import NoClosure, SPSClosure
+from mfisph.simulation.model import Model
+
+
+def model(scene="lock_exchange", turbulence="off", dx=0.04, **numerics):
+    sc = load_scene(SCENES / f"{scene}.yaml").with_run_options(dx=dx, turbulence=turbulence)
+    sc = dataclasses.replace(sc, numerics=sc.numerics.replace(**numerics))
+    return Model.from_scene(sc)
+
+
+def run(m, steps=5):
+    for _ in range(steps):
+        m.step(m.time_step(1.0)[0])
+    return m
+
+
+@pytest.mark.parametrize("numerics, attr, cls", [
+    ({}, "source", T.ContinuitySource),
+    ({"ppe_source": "density"}, "source", T.DensitySource),
+    ({}, "floor", T.ClampEverywhere),
+    ({"pressure_floor": "near_surface"}, "floor", T.ClampNearSurface),
+    ({"pressure_floor": "none"}, "floor", T.NoClamp),
+    ({}, "position", T.CentralUpdate),
+    ({"position_update": "projected"}, "position", T.ProjectedUpdate),
+    ({}, "shifting", T.NoShifting),
+    ({"shifting": 1.0}, "shifting", T.FickianShifting),
+    ({}, "guard", T.WallGuard),
+    ({"wall_guard": False}, "guard", T.NoWallGuard),
+])
+def test_each_option_resolves_to_one_term(numerics, attr, cls):
+    assert isinstance(getattr(model(**numerics), attr), cls)
+
+
+def test_scene_decides_closure_surface_and_interfaces():
+    m = model(turbulence="on")
+    assert isinstance(m.closure, SPSClosure) and isinstance(m.interfaces, T.InterfaceFlags)
+    assert isinstance(m.surface, T.FreeSurface)
+    one = model("dam_break")
+    assert isinstance(one.closure, NoClosure) and isinstance(one.interfaces, T.NoInterfaces)
+
+
+def test_the_clamps_act_where_they_say():
+    m = run(model(pressure_floor="none"))
+    ps = m.particles
+    nb, geom = m.locate("neighbours")
+    surface = np.zeros(ps.n, dtype=bool)
+    surface[int(np.argmax(np.where(ps.kind == 0, ps.y, -np.inf)))] = True
+    p = np.linspace(-1.0, 1.0, ps.n)
+    q = p.copy()
+    T.NoClamp().apply(q, nb, surface)
+    assert np.array_equal(q, p)
+    q = p.copy()
+    T.ClampEverywhere().apply(q, nb, surface)
+    assert q.min() == 0.0 and np.array_equal(q[p > 0], p[p > 0])
+    q = p.copy()
+    T.ClampNearSurface().apply(q, nb, surface)
+    from mfisph.physics.surfaces import near_surface
+
+    near = near_surface(*nb, surface)
+    assert np.all(q[near] >= 0.0) and np.array_equal(q[~near], p[~near])
+
+
+def test_shifting_moves_particles_towards_uniform_spacing_and_its_density_follows():
+    """Fickian shifting moves a disordered particle down the concentration gradient, and the
+    continuity source's n_int moves with it (dr . grad n), so a shift alone asks for no
+    pressure."""
+    m = run(model(shifting=1.0), 3)
+    off = run(model(), 3)
+    ps, ref = m.particles, off.particles
+    nf = ps.nfluid
+    assert not np.array_equal(ps.x[:nf], ref.x[:nf])  # shifting acted
+    shift = np.hypot(ps.x[:nf] - ref.x[:nf], ps.y[:nf] - ref.y[:nf])
+    assert shift.max() < 0.05 * m.dx  # a small fraction of dx after three steps
+
+    # a pure shift of one particle of a disordered set: n_int changes by dr . grad n there
+    m2 = model(shifting=1.0, initial_jitter=0.2)
+    nb, geom = m2.locate("neighbours")
+    nf = m2.particles.nfluid
+    gnx, _ = number_density_gradient(*nb, geom[0], geom[1], geom[3], nf)
+    before = m2.source.n_int.copy()
+    sx, sy = np.zeros(nf), np.zeros(nf)
+    sx[40] = 1e-4
+    m2.source.moved(m2.particles, nb, geom, sx, sy)
+    assert abs(gnx[40]) > 0.0
+    assert np.flatnonzero(m2.source.n_int != before).tolist() == [40]
+    assert m2.source.n_int[40] - before[40] == pytest.approx(1e-4 * gnx[40], rel=1e-12)
+
+
+def test_no_wall_guard_lets_a_particle_into_the_wall_and_the_guard_puts_it_back():
+    for guard, inside_after in ((True, False), (False, True)):
+        m = model(wall_guard=guard)
+        ps = m.particles
+        nf = ps.nfluid
+        i = int(np.argmin(ps.x[:nf] + ps.y[:nf]))  # the bottom-left corner particle
+        start = (ps.x[:nf].copy(), ps.y[:nf].copy(), ps.u[:nf].copy(), ps.v[:nf].copy())
+        ps.x[i] -= 2 * m.dx  # into the left wall
+        m.guard.apply(ps, start, m.source)
+        solid = solid_cells(m.scene, m.dx)
+        assert bool(solid.contains(ps.x[i:i + 1], ps.y[i:i + 1])[0]) == inside_after
+        assert m.wall_corrections == (1 if guard else 0)
+
+
+def test_state_dict_round_trip_repeats_the_run_bitwise():
+    """A model restored from another's state_dict (and particle fields) takes the same next
+    steps bitwise: what the checkpoint stores is all the state the terms carry."""
+    a = run(model(turbulence="on", shifting=1.0), 20)  # the next solve rebuilds the AMG
+    b = model(turbulence="on", shifting=1.0)
+    for name in ("x", "y", "u", "v", "p", "rho"):
+        getattr(b.particles, name)[:] = getattr(a.particles, name)
+    b.load_state({k: np.asarray(v) for k, v in a.state_dict().items()})
+    run(a, 3)
+    run(b, 3)
+    for name in ("x", "y", "u", "v", "p"):
+        assert np.array_equal(getattr(a.particles, name), getattr(b.particles, name)), name

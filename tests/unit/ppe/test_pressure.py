@@ -1,0 +1,106 @@
+"""The PPE assembly (eq 7, 12) and its compiled AMG-BiCGSTAB solve."""
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from conftest import SCENES
+
+from mfisph import load_scene
+from mfisph.case.particles import KIND_DUMMY
+from mfisph.physics.kernels import KERNELS
+from mfisph.physics.neighbours import find_neighbours
+from mfisph.physics.operators import pair_geometry
+from mfisph.ppe.amg import Hierarchy
+from mfisph.ppe.pressure import PressureSolver, assemble
+from mfisph.simulation.model import Model
+
+
+def _system(dx=0.02, source=None, surface_rows=()):
+    scene = load_scene(SCENES / "lock_exchange.yaml").with_run_options(dx=dx)
+    m = Model.from_scene(scene)
+    ps = m.particles
+    nb = find_neighbours(ps.x, ps.y, 2 * m.h)
+    geom = pair_geometry(ps.x, ps.y, *nb, m.h, KERNELS[m.numerics.kernel])
+    rng = np.random.default_rng(3)
+    src = rng.normal(size=ps.n) if source is None else source
+    dirichlet = np.zeros(ps.n, dtype=bool)
+    dirichlet[list(surface_rows)] = True
+    ip, ix, data, rhs = assemble(*nb, geom[3], ps.vol, ps.rho, ps.kind, ps.parent, m.ppe.row_of,
+                                 dirichlet, src, m.ppe.row_particle.shape[0], m.ppe.row_particle)
+    A = sp.csr_matrix((data, ix, ip), shape=(rhs.shape[0],) * 2)
+    return m, A, rhs, dirichlet
+
+
+def test_csr_rows_sorted_unique_and_laplacian_annihilates_constants():
+    """Every row's columns ascend with no repeats; away from walls and P = 0 rows each row
+    sums to zero (a constant pressure has no Laplacian) and the one-fluid block is
+    symmetric, as eq 12 with the pair-mean density is."""
+    m, A, _, _ = _system()
+    for r in range(A.shape[0]):
+        cols = A.indices[A.indptr[r]:A.indptr[r + 1]]
+        assert np.all(np.diff(cols) > 0)
+    ps = m.particles
+    nf = ps.nfluid
+    # fluid rows whose neighbours are all fluid: zero row sum
+    off = find_neighbours(ps.x, ps.y, 2 * m.h)
+    interior = [a for a in range(nf) if np.all(off[1][off[0][a]:off[0][a + 1]] < nf)]
+    assert len(interior) > 100
+    sums = np.asarray(A.sum(axis=1)).ravel()
+    assert np.abs(sums[interior]).max() < 1e-9 * A.diagonal().max()
+    block = A[interior][:, interior]
+    assert abs(block - block.T).max() < 1e-9 * A.diagonal().max()
+
+
+def test_dirichlet_rows_hold_zero_and_decouple():
+    m, A, rhs, dirichlet = _system(surface_rows=range(0, 40))
+    rows = m.ppe.row_of[np.flatnonzero(dirichlet)]
+    for r in rows:
+        cols = A.indices[A.indptr[r]:A.indptr[r + 1]]
+        assert list(cols) == [r] and rhs[r] == 0.0
+    # no other row couples to a P = 0 row
+    Acoo = A.tocoo()
+    off_diag = Acoo.row != Acoo.col
+    assert not np.isin(Acoo.col[off_diag], rows).any()
+    assert np.all(m.particles.kind[m.ppe.row_particle] != KIND_DUMMY)
+
+
+@pytest.mark.parametrize("rtol", [1e-6, 1e-10])
+def test_amg_solve_matches_direct_solve(rtol):
+    """The compiled AMG-BiCGSTAB reaches the requested true residual and the SuperLU
+    answer to that accuracy; a hierarchy refreshed with a perturbed matrix still does."""
+    m, A, rhs, _ = _system(dx=0.01, surface_rows=range(0, 60))
+    exact = spla.spsolve(A.tocsc(), rhs)
+    h = Hierarchy(A)
+    x, its, res = h.solve(A, rhs, np.zeros_like(rhs), rtol, 200)
+    assert its > 0
+    assert np.linalg.norm(A @ x - rhs) <= 1.01 * rtol * np.linalg.norm(rhs)
+    cond_scale = np.linalg.norm(exact)
+    assert np.linalg.norm(x - exact) < 1e4 * rtol * cond_scale
+    B = A.copy()
+    B.data *= 1.0 + 0.05 * np.random.default_rng(0).uniform(-1, 1, B.data.shape)
+    h.refresh(B)
+    y, its2, res2 = h.solve(B, rhs, x, rtol, 200)
+    assert its2 >= 0 and np.linalg.norm(B @ y - rhs) <= 1.01 * rtol * np.linalg.norm(rhs)
+
+
+def test_solver_rebuild_schedule_and_failure():
+    """Rebuilds happen on the schedule only; a solve that cannot reach the tolerance raises
+    (as does a singular system: with no P = 0 row the pressure is defined up to a constant
+    and a random right-hand side has no solution -- the solver says so, it does not return
+    garbage)."""
+    m, A, rhs, _ = _system(surface_rows=range(0, 40))
+    s = PressureSolver("amg", 1e-8, 200, rebuild_every=5)
+    for step in range(12):
+        sol = s.solve(A.indptr, A.indices, A.data, rhs, step)
+        assert sol.rebuilt == (step % 5 == 0)
+        assert s.rebuild_due(step) == (step % 5 == 0)
+    assert s.rebuilds == 3
+    s = PressureSolver("amg", 1e-14, 1, rebuild_every=5)  # cannot converge in one iteration
+    from mfisph.ppe.pressure import PressureSolveError
+
+    with pytest.raises(PressureSolveError, match="relative residual"):
+        s.solve(A.indptr, A.indices, A.data, rhs, 0)
+    _, A0, rhs0, _ = _system()  # no Dirichlet row: singular
+    with pytest.raises(PressureSolveError, match="relative residual"):
+        PressureSolver("amg", 1e-8, 50).solve(A0.indptr, A0.indices, A0.data, rhs0, 0)

@@ -1,0 +1,29 @@
+"""The time step of mfisph.simulation.model.Model."""
+
+import numpy as np
+from conftest import SCENES
+
+from mfisph import load_scene
+from mfisph.simulation.model import Model
+
+
+def test_a_ballistic_spray_particle_does_not_set_the_time_step():
+    """A fluid particle with no fluid neighbour (spray) flies ballistically and cannot make
+    the pressure solve unstable: the advective limit ignores it. A particle that still has
+    neighbours does count."""
+    scene = load_scene(SCENES / "lock_exchange.yaml").with_run_options(dx=0.04)
+    m = Model.from_scene(scene)
+    ps = m.particles
+    m.step(1e-3)  # the flow has a velocity, and the step knows who is isolated
+    dt0, _ = m.time_step(1.0)
+    spray = int(np.argmax(ps.y[:ps.nfluid]))
+    ps.x[spray], ps.y[spray] = 0.5, 0.38  # 0.1 m above the water: nobody in its support
+    m.step(1e-3)
+    assert m.surface.ballistic[spray] and m.surface.ballistic.sum() == 1
+    ps.u[spray] = 5.0
+    dt1, lim1 = m.time_step(1.0)
+    assert abs(dt1 - dt0) < 0.2 * dt0, (dt0, dt1, lim1)
+    ps.u[spray] = 0.0
+    ps.u[0] = 5.0  # a particle inside the fluid: it sets the step
+    dt2, lim2 = m.time_step(1.0)
+    assert lim2 == "cfl" and dt2 < 0.5 * dt0

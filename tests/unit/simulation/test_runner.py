@@ -1,0 +1,130 @@
+"""Nothing lost, nothing silent (issue 5): resume after SIGKILL equals an uninterrupted run
+bitwise, results are identical with 1 and 2 threads, bad input gets one line and exit 2."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import netCDF4
+import numpy as np
+import pytest
+from conftest import ROOT, SCENES
+
+from mfisph.io.trajectory import partial_path
+
+SCENE = str(SCENES / "lock_exchange.yaml")
+ARGS = ["--dx", "0.03", "--t-end", "1.2", "--progress", "off"]
+
+
+def _run(out, *extra, env=None, check=True):
+    cmd = [sys.executable, "-m", "mfisph.cli", "run", SCENE, *ARGS, "--out", str(out), *extra]
+    return subprocess.run(cmd, capture_output=True, text=True, env=env, cwd=ROOT,
+                          check=check, timeout=600)
+
+
+def _arrays(path):
+    with netCDF4.Dataset(path) as ds:
+        return {v: ds[v][:].filled(np.nan) if hasattr(ds[v][:], "filled") else ds[v][:]
+                for v in ("time", "x", "y", "u", "v", "p", "rho", "flags")}
+
+
+def _same(a, b):
+    for k in a:
+        assert a[k].shape == b[k].shape, k
+        assert np.array_equal(a[k], b[k], equal_nan=True), f"{k} differs"
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    out = tmp_path_factory.mktemp("ref") / "ref.nc"
+    _run(out)
+    return _arrays(out)
+
+
+def test_resume_after_sigkill_is_bitwise_identical(reference, tmp_path):
+    out = tmp_path / "killed.nc"
+    cmd = [sys.executable, "-m", "mfisph.cli", "run", SCENE, *ARGS, "--out", str(out),
+           "--checkpoint-every", "0"]
+    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    ckpt = tmp_path / "killed.nc.checkpoint.npz"
+    deadline = time.time() + 300
+    # kill it hard as soon as it has written a checkpoint (mid-run, frames on disk)
+    while time.time() < deadline and proc.poll() is None:
+        if ckpt.exists() and ckpt.stat().st_size > 0:
+            break
+        time.sleep(0.02)
+    os.kill(proc.pid, signal.SIGKILL)
+    if proc.wait() != -signal.SIGKILL:
+        pytest.skip("the run finished before it could be killed")
+    assert not out.exists(), "a killed run must not leave a final file"
+    assert (tmp_path / "killed.nc.partial").exists()
+    res = _run(out)
+    assert out.exists() and not ckpt.exists()
+    _same(reference, _arrays(out))
+    assert "wrote" in res.stderr
+
+
+def test_same_result_with_one_and_two_threads(reference, tmp_path):
+    env = dict(os.environ, NUMBA_NUM_THREADS="1")
+    out = tmp_path / "one.nc"
+    _run(out, env=env)
+    _same(reference, _arrays(out))  # the reference ran with the default 2 threads
+
+
+def test_existing_result_is_never_overwritten(tmp_path):
+    out = tmp_path / "keep.nc"
+    out.write_bytes(b"precious")
+    res = _run(out, check=False)
+    assert res.returncode == 2
+    assert out.read_bytes() == b"precious"
+    assert "exists" in res.stderr and len(res.stderr.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["run", "nope.yaml", "--out", "x.nc"], "scene file not found"),
+    (["run", SCENE, "--dx", "-0.01", "--out", "x.nc"], "dx must be positive"),
+    (["run", SCENE, "--dx", "nan", "--out", "x.nc"], "dx must be positive"),
+    (["run", SCENE, "--dx", "0.5", "--out", "x.nc"], "too large"),
+    (["run", SCENE, "--t-end", "0", "--out", "x.nc"], "t_end must be positive"),
+    (["run", SCENE, "--set", "kernel=gauss", "--out", "x.nc"], "kernel"),
+    (["run", SCENE, "--set", "bogus=1", "--out", "x.nc"], "unknown numerical parameter"),
+    (["run", SCENE, "--set", "ppe_rebuild_every=0", "--out", "x.nc"], "ppe_rebuild_every"),
+    (["run", SCENE, "--set", "cfl=-1", "--out", "x.nc"], "cfl must be positive"),
+    (["run", SCENE, "--set", "wall_guard=ture", "--out", "x.nc"], "wall_guard: 'ture' is not a"),
+    (["run", SCENE, "--out", "/proc/forbidden/x.nc"], "cannot"),
+    (["analyse", "front", str(SCENES / "lock_exchange.yaml"), "--out", "f.nc"],
+     "not a readable NetCDF"),
+])
+def test_bad_input_gets_one_line_and_exit_2(args, needle, tmp_path):
+    res = subprocess.run([sys.executable, "-m", "mfisph.cli", *args], capture_output=True,
+                         text=True, cwd=tmp_path, timeout=300)
+    assert res.returncode == 2, res.stderr
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1, res.stderr
+    assert needle in lines[0]
+    assert "Traceback" not in res.stderr
+
+
+def test_allow_divergence_records_the_outcome_and_exits_0(tmp_path):
+    """A sweep that probes stability records a diverged run explicitly (no `|| true` in the
+    rules): the status file says diverged, names the cause, and the frames stay in .partial."""
+    import json
+
+    status = tmp_path / "s.json"
+    out = tmp_path / "x.nc"
+    res = subprocess.run([sys.executable, "-m", "mfisph.cli", "run", SCENE, "--dx", "0.05",
+                          "--t-end", "0.3", "--set", "max_speed=1e-6", "--out", str(out),
+                          "--progress", "off", "--allow-divergence", str(status)],
+                         capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert res.returncode == 0, res.stderr
+    rec = json.loads(status.read_text())
+    assert rec["outcome"] == "diverged" and "max_speed" in rec["message"]
+    assert not out.exists() and partial_path(out).exists()
+    res = subprocess.run([sys.executable, "-m", "mfisph.cli", "run", SCENE, "--dx", "0.05",
+                          "--t-end", "0.3", "--set", "max_speed=1e-6", "--out", str(out),
+                          "--progress", "off", "--no-resume"],
+                         capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert res.returncode == 1 and "run failed" in res.stderr

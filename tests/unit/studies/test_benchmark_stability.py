@@ -1,0 +1,71 @@
+"""The benchmark and stability machinery on tiny runs (the real sweeps are pipeline targets)."""
+
+import csv
+
+import pytest
+from conftest import SCENES
+
+from mfisph import load_scene, run
+from mfisph.studies import benchmark as bench
+from mfisph.studies import stability as stress
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory):
+    d = tmp_path_factory.mktemp("tiny")
+    files = []
+    for dx in (0.05, 0.04):
+        out = d / f"le_{dx}.nc"
+        run(load_scene(SCENES / "lock_exchange.yaml").with_run_options(dx=dx, t_end=0.3),
+            out, progress=False)
+        files.append(out)
+    return d, files
+
+
+def test_benchmark_table_and_plot(tiny):
+    d, files = tiny
+    rows = bench.summarise(files, files[-1], d / "t.csv", times=(0.2, 0.3))
+    assert rows[-1]["front_err_vs_finest_m"] == 0.0  # the reference against itself
+    assert rows[0]["front_err_vs_finest_m"] > 0.0
+    for r in rows:
+        assert r["steps"] > 0 and r["wall_time_s"] > 0 and r["particle_steps_per_s"] > 0
+        assert r["peak_memory_mb"] > 0
+        assert r["time_ppe_solve_s"] > 0
+    bench.pareto_plot(rows, d / "p.png")
+    assert (d / "p.png").stat().st_size > 5000
+    with open(d / "t.csv") as fh:
+        assert len(list(csv.DictReader(fh))) == 2
+
+
+def test_stress_classification(tiny, tmp_path):
+    d, files = tiny
+    rows = stress.summarise(files, tmp_path / "s.csv", tmp_path / "s.png")
+    assert all(r["outcome"] == "stable" for r in rows)
+    assert all(r["volume_change"] == 0.0 for r in rows)
+    # a run that stopped early is classified from its .partial as diverged
+    scene = load_scene(SCENES / "lock_exchange.yaml").with_run_options(dx=0.05, t_end=0.3)
+    import dataclasses
+
+    bad = dataclasses.replace(scene, numerics=scene.numerics.replace(max_speed=0.05))
+    from mfisph import RunFailed
+
+    with pytest.raises(RunFailed, match="exceeds max_speed"):
+        run(bad, tmp_path / "bad.nc", progress=False)
+    row = stress.classify(tmp_path / "bad.nc")
+    assert row["outcome"] == "diverged" and "max_speed" in row["failure"]
+    assert row["t_reached"] < 0.3
+
+
+def test_scaling_table_and_exponent(tmp_path):
+    """Per-step cost grows with the particle count: the fitted exponent is positive and
+    finite, and each row carries the phase split that sums to about the step time."""
+    rows, expo = bench.scaling(SCENES / "lock_exchange.yaml", tmp_path / "s.csv",
+                               tmp_path / "s.png", dxs=(0.05, 0.025), warmup=3, steps=4,
+                               repeats=2)
+    assert rows[1]["n_fluid"] > 3 * rows[0]["n_fluid"]
+    assert 0.0 < expo < 3.0
+    for r in rows:
+        phases = sum(r[k] for k in r if k.startswith("ms_") and k != "ms_per_step_median"
+                     and not k.startswith("ms_per_step"))
+        assert 0.5 * r["ms_per_step_median"] < phases <= 1.05 * r["ms_per_step_max"]
+    assert (tmp_path / "s.png").stat().st_size > 5000
