@@ -16,7 +16,7 @@ figures:
   reference: le_dx0.01_on                                    # Figs 3, 4, 5 (overlay), GIF
   no_turbulence: le_dx0.01_off                               # Fig 5
   ramp: ramp_dx0.01_on                                       # Figs 6-8
-# `snakemake -j2 benchmark`: run time against error (issue 4). The resolution sweep reuses the
+# `snakemake -j2 benchmark`: run time against error. The resolution sweep reuses the
 # main lock-exchange runs above and adds these spacings; the knobs are swept at knob_dx.
 benchmark:
   extra_dx: [0.0141, 0.0071]
@@ -26,7 +26,7 @@ benchmark:
   # per-step cost against particle count (2.5e3 to 4e4 fluid particles), both thread counts
   scaling_dx: [0.01, 0.0071, 0.005, 0.0035, 0.0025]
   scaling_steps: 40
-# `snakemake -j2 stress`: the stability envelope (issue 4)
+# `snakemake -j2 stress`: the stability envelope
 stress:
   dx: 0.02
   t_end: 1.0

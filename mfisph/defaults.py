@@ -73,8 +73,8 @@ class Numerics:
         ``"local_symmetric"``: the same with both pressures measured from the lowest pressure
         among a and its neighbours (``operators.pressure_acceleration``); ``"difference"``:
         (P_b - P_a). Default ``"local_symmetric"``: the plain symmetric form diverged at the
-        bed of a 0.5 m deep tank; the difference form (and the renormalised forms of Bonet &
-        Lok 1999, tried and removed) let particles pair and leak through walls.
+        bed of a 0.5 m deep tank; the difference form (as the renormalised forms of Bonet &
+        Lok 1999 do) lets particles pair and leak through walls.
     position_update : str
         ``"central"``: r(t+dt) = r + (u + u(t+dt))/2 dt, the paper's eq 9; ``"projected"``:
         r(t+dt) = r + u(t+dt) dt, the positions whose density the PPE corrected.
@@ -87,11 +87,11 @@ class Numerics:
         Right-hand side of the PPE: ``"density"`` (the paper's eq 7 with the summed number
         density) or ``"continuity"`` (eq 7 with the number density integrated by continuity,
         plus the predicted divergence). Default ``"continuity"``: with ``"density"`` the
-        lock exchange went unstable at every resolution tried (the truncated support below
-        the free surface reads as a density error); see :meth:`Model.ppe_source`. Dummy
-        particles always mirror their wall parent's pressure (Shao & Lo 2003); a hydrostatic
-        and a Neumann (Adami et al. 2012) extrapolation were tried and removed: both leaked
-        at the bed corners of the lock exchange.
+        lock exchange goes unstable at every resolution (the truncated support below the
+        free surface reads as a density error); see
+        :class:`~mfisph.physics.terms.ContinuitySource`. Dummy particles always mirror their
+        wall parent's pressure (Shao & Lo 2003); a hydrostatic or a Neumann (Adami et al.
+        2012) extrapolation instead leaks at the bed corners of the lock exchange.
     density_relaxation : float
         Weight of the density-invariant term (1 = the paper's eq 7). Default 1.0.
     compression_only : bool

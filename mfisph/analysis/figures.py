@@ -15,7 +15,12 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
 
-from mfisph.analysis.measures import fluid_mask, frame_index  # noqa: E402
+from mfisph.analysis.measures import (  # noqa: E402
+    HEAD_WINDOW,
+    fluid_mask,
+    frame_index,
+    snapshot_times,
+)
 from mfisph.io.trajectory import open_trajectory  # noqa: E402
 
 FLUID_COLOURS = ["#0072B2", "#E69F00", "#009E73", "#CC79A7", "#56B4E9"]
@@ -60,8 +65,17 @@ def _tank(ax, ds, ymax=None):
     ax.set_ylabel("y (m)")
 
 
-def fig_interface_profiles(profile_files, out, times=(1.08, 2.155)):
+def _snapshots(path, times):
+    """``times`` or, when None, the scene snapshot times the file records."""
+    if times is not None:
+        return tuple(times)
+    with xr.open_dataset(path, decode_times=False) as ds:
+        return snapshot_times(ds)
+
+
+def fig_interface_profiles(profile_files, out, times=None):
     """Fig 1: heavy-fluid interface profiles per resolution at the paper's times."""
+    times = _snapshots(profile_files[0], times)
     fig, axs = plt.subplots(len(times), 1, figsize=(7.5, 2.4 * len(times)), sharex=True)
     axs = np.atleast_1d(axs)
     for f in profile_files:
@@ -109,8 +123,9 @@ def _field_panel(ax, fld, k, name, cmap, vmin=None, vmax=None, quiver=False, lab
     return pc
 
 
-def fig_velocity_fields(field_files, out, times=(1.08, 2.155)):
+def fig_velocity_fields(field_files, out, times=None):
     """Fig 2 (a, b, c): speed and velocity vectors per resolution at both times."""
+    times = _snapshots(field_files[0], times)
     n = len(field_files)
     fig, axs = plt.subplots(n * len(times), 1, figsize=(7.5, 2.1 * n * len(times)))
     axs = np.atleast_1d(axs)
@@ -137,13 +152,23 @@ def _interface_line(ax, prof_file, t, **kw):
     p.close()
 
 
-def fig_pressure(field_file, profile_file, out, times=(1.08, 2.155)):
-    """Fig 3: p/(rho_w g) with the interface profile."""
-    fld = xr.open_dataset(field_file, decode_times=False)
-    fig, axs = plt.subplots(len(times), 1, figsize=(7.5, 2.3 * len(times)))
+def _panels_per_time(path, times, width, height, trajectory=False):
+    """Open a product (or a trajectory) and make one lettered panel per snapshot time
+    (default: the scene's); returns (dataset, figure, [(axes, t, frame index)])."""
+    times = _snapshots(path, times)
+    fld = open_trajectory(path) if trajectory else xr.open_dataset(path, decode_times=False)
+    fig, axs = plt.subplots(len(times), 1, figsize=(width, height * len(times)))
+    rows = []
     for i, (ax, t) in enumerate(zip(np.atleast_1d(axs), times)):
-        k = frame_index(fld, t)
         _letter(ax, i)
+        rows.append((ax, t, frame_index(fld, t)))
+    return fld, fig, rows
+
+
+def fig_pressure(field_file, profile_file, out, times=None):
+    """Fig 3: p/(rho_w g) with the interface profile."""
+    fld, fig, rows = _panels_per_time(field_file, times, 7.5, 2.3)
+    for ax, t, k in rows:
         _field_panel(ax, fld, k, "p_norm", "cividis", 0, 0.33,
                      label=r"$p / (\rho_w g)$ (m)")
         X, Y = np.meshgrid(fld["x"].values, fld["y"].values)
@@ -156,16 +181,12 @@ def fig_pressure(field_file, profile_file, out, times=(1.08, 2.155)):
     save(fig, out)
 
 
-def fig_eddy_viscosity(field_file, profile_file, out, times=(1.08, 2.155)):
+def fig_eddy_viscosity(field_file, profile_file, out, times=None):
     """Fig 4: nu_T / nu."""
-    fld = xr.open_dataset(field_file, decode_times=False)
-    fig, axs = plt.subplots(len(times), 1, figsize=(7.5, 2.3 * len(times)))
+    fld, fig, rows = _panels_per_time(field_file, times, 7.5, 2.3)
     # one colour scale for both times, so their levels compare (the paper: half at 2.155 s)
-    top = (float(np.nanmax(fld["nu_ratio"].values[frame_index(fld, times[0])]))
-           if "nu_ratio" in fld else None)
-    for i, (ax, t) in enumerate(zip(np.atleast_1d(axs), times)):
-        k = frame_index(fld, t)
-        _letter(ax, i)
+    top = float(np.nanmax(fld["nu_ratio"].values[rows[0][2]])) if "nu_ratio" in fld else None
+    for ax, t, k in rows:
         if "nu_ratio" in fld:
             _field_panel(ax, fld, k, "nu_ratio", "magma", 0, top, label=r"$\nu_T / \nu$")
             ax.set_title(f"eddy viscosity, {_label(fld)}, t = {t:g} s, max "
@@ -195,19 +216,16 @@ def _legend_outside(ax):
               frameon=False)
 
 
-def fig_no_turbulence(traj_off, profile_on, out, times=(1.08, 2.155)):
+def fig_no_turbulence(traj_off, profile_on, out, times=None):
     """Fig 5: particle snapshots without turbulence, the turbulent interface overlaid."""
-    ds = open_trajectory(traj_off)
-    fig, axs = plt.subplots(len(times), 1, figsize=(7.5, 2.3 * len(times)))
-    for i, (ax, t) in enumerate(zip(np.atleast_1d(axs), times)):
-        k = frame_index(ds, t)
-        _letter(ax, i)
+    ds, fig, rows = _panels_per_time(traj_off, times, 7.5, 2.3, trajectory=True)
+    for ax, t, k in rows:
         _particles(ax, ds, k)
         _interface_line(ax, profile_on, t, color=LINE_COLOUR, lw=1.5,
                         label="interface, SPS on")
         _tank(ax, ds)
         ax.set_title(f"{_label(ds)}, t = {float(ds['time'].values[k]):.3f} s", fontsize=9)
-    _legend_outside(np.atleast_1d(axs)[0])
+    _legend_outside(rows[0][0])
     ds.close()
     fig.tight_layout()
     save(fig, out)
@@ -246,29 +264,23 @@ def fig_ramp_setup(traj, out):
     save(fig, out)
 
 
-def fig_ramp_snapshots(traj, out, times=(3.0, 3.4)):
+def fig_ramp_snapshots(traj, out, times=None):
     """Fig 7: ramp particle snapshots."""
-    ds = open_trajectory(traj)
-    fig, axs = plt.subplots(len(times), 1, figsize=(9, 2.6 * len(times)))
-    for i, (ax, t) in enumerate(zip(np.atleast_1d(axs), times)):
-        k = frame_index(ds, t)
-        _letter(ax, i)
+    ds, fig, rows = _panels_per_time(traj, times, 9, 2.6, trajectory=True)
+    for ax, _, k in rows:
         _particles(ax, ds, k, size=1.5)
         _tank(ax, ds, ymax=0.7)
         ax.set_title(f"{_label(ds)}, t = {float(ds['time'].values[k]):.2f} s", fontsize=9)
-    _legend_outside(np.atleast_1d(axs)[0])
+    _legend_outside(rows[0][0])
     ds.close()
     fig.tight_layout()
     save(fig, out)
 
 
-def fig_ramp_velocity(field_file, out, times=(3.0, 3.4)):
+def fig_ramp_velocity(field_file, out, times=None):
     """Fig 8: ramp velocity fields."""
-    fld = xr.open_dataset(field_file, decode_times=False)
-    fig, axs = plt.subplots(len(times), 1, figsize=(9, 3.0 * len(times)))
-    for i, (ax, t) in enumerate(zip(np.atleast_1d(axs), times)):
-        k = frame_index(fld, t)
-        _letter(ax, i)
+    fld, fig, rows = _panels_per_time(field_file, times, 9, 3.0)
+    for ax, t, k in rows:
         _field_panel(ax, fld, k, "speed", "viridis", 0, 0.4, quiver=True, label="speed (m/s)")
         ax.set_title(f"ramp velocity, {_label(fld)}, t = {t:g} s", fontsize=9)
     fld.close()
@@ -279,7 +291,7 @@ def fig_ramp_velocity(field_file, out, times=(3.0, 3.4)):
 def fig_front(front_files, out):
     """Front position against time for every run, with the published front speeds."""
     fig, ax = plt.subplots(figsize=(6.5, 4))
-    theory = None
+    theory, far_wall, t_end = None, None, 0.0
     for f in front_files:
         d = xr.open_dataset(f, decode_times=False)
         turb = "on" if d.attrs.get("turbulence_model", "none") != "none" else "off"
@@ -288,17 +300,21 @@ def fig_front(front_files, out):
                       f"{float(d.attrs['head_speed_m_s']):.3f} m/s")
         theory = float(d.attrs["theory_head_speed_m_s"])
         x0 = float(d["front_x"].values[0])
+        far_wall = float(d.attrs.get("fluid_x_end_m", np.nan))
+        t_end = max(t_end, float(d["time"].values[-1]))
         d.close()
     if theory is not None:
-        t = np.linspace(0, 2.2, 50)
+        t = np.linspace(0, t_end, 50)
         ax.plot(t, x0 + theory * t, "k--", lw=0.8,
                 label=f"two-layer theory: {theory:.3f} m/s")
-        ax.axvspan(0.3, 1.0, color="0.9", zorder=0, label="head-speed fit window")
-    ax.axhline(1.0, color="0.5", lw=0.8)
-    ax.text(0.02, 1.005, "far wall", color="0.4", fontsize=7, va="bottom")
+        ax.axvspan(*HEAD_WINDOW, color="0.9", zorder=0, label="head-speed fit window")
+    if far_wall is not None and np.isfinite(far_wall):
+        ax.axhline(far_wall, color="0.5", lw=0.8)
+        ax.text(0.02, far_wall, "far wall", color="0.4", fontsize=7, va="bottom",
+                transform=ax.get_yaxis_transform())
+        ax.set_ylim(None, 1.05 * far_wall)
     ax.set_xlabel("t (s)")
     ax.set_ylabel("dense-front position (m)")
-    ax.set_ylim(0.2, 1.05)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
     save(fig, out)

@@ -59,15 +59,21 @@ length: closer, it feels the far wall (fast currents of the density sweep get th
 1 s)."""
 
 
+def fluid_extent(ds) -> tuple:
+    """(x_start, x_end) of the fluid at t = 0, m: its particles' outer faces (the end walls'
+    inner faces where the fluid fills the tank)."""
+    isf = fluid_mask(ds)
+    half = 0.5 * float(ds.attrs["dx"])
+    x = ds["x"].values[0][isf]
+    return float(x.min()) - half, float(x.max()) + half
+
+
 def head_speed(ds, heavy=0, window=HEAD_WINDOW):
     """Least-squares slope of :func:`front_series` over ``window`` (cut where the front passes
     :data:`FAR_WALL_FRACTION` of the tank length), m/s; NaN with fewer than 3 frames."""
     t = ds["time"].values
     xf = front_series(ds, heavy)
-    isf = fluid_mask(ds)
-    half = 0.5 * float(ds.attrs["dx"])
-    x0 = float(ds["x"].values[0][isf].min()) - half  # the fluid's starting extent
-    x1 = float(ds["x"].values[0][isf].max()) + half
+    x0, x1 = fluid_extent(ds)
     near_wall = xf > x0 + FAR_WALL_FRACTION * (x1 - x0)
     t_stop = t[np.argmax(near_wall)] if near_wall.any() else np.inf
     sel = ((t >= window[0] - 1e-9) & (t <= window[1] + 1e-9) & (t < t_stop)
@@ -97,6 +103,17 @@ def frame_index(ds, t: float) -> int:
         raise ValueError(f"no output frame at t = {t:g} s (the run holds {len(times)} frames "
                          f"from {times[0]:g} to {times[-1]:g} s every {interval:g} s)")
     return k
+
+
+def snapshot_times(ds) -> tuple:
+    """The run's scene snapshot times, s (the ``snapshots`` attribute of a trajectory and of
+    every product); ``ValueError`` when the scene names none."""
+    raw = ds.attrs.get("snapshots", "")
+    times = () if isinstance(raw, str) else tuple(float(t) for t in np.atleast_1d(raw))
+    if not times:
+        raise ValueError("the run's scene names no snapshot times; pass them explicitly "
+                         "(--times)")
+    return times
 
 
 def column_profile(x, y, select, edges, dx):

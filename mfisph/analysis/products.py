@@ -15,14 +15,17 @@ import xarray as xr
 
 from mfisph._version import __version__
 from mfisph.analysis.measures import (
+    HEAD_WINDOW,
     column_profile,
     energy_budget,
+    fluid_extent,
     fluid_mask,
     frame_index,
     front_series,
     grid_fields,
     head_speed,
     heavy_thickness,
+    snapshot_times,
     theory_head_speed,
 )
 from mfisph.case.particles import Kind
@@ -37,7 +40,8 @@ def _attrs(src: xr.Dataset, title: str) -> dict:
     now = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
     keep = {k: v for k, v in src.attrs.items() if k.startswith(("numerics_", "dx", "scene",
                                                                  "turbulence", "smagorinsky",
-                                                                 "fluid_"))}
+                                                                 "fluid_", "snapshots",
+                                                                 "output_interval"))}
     keep.update({
         "Conventions": "CF-1.11",
         "title": title,
@@ -91,10 +95,7 @@ def _write(ds: xr.Dataset, out):
 def _frames(ds, times):
     """Frames at ``times`` (s); None: the run's scene snapshots (``snapshots`` attribute)."""
     if times is None:
-        times = np.atleast_1d(ds.attrs.get("snapshots", [])).astype(float) \
-            if not isinstance(ds.attrs.get("snapshots", ""), str) else []
-        if len(times) == 0:
-            raise ValueError("the run's scene names no snapshot times; pass --times")
+        times = snapshot_times(ds)
     return [frame_index(ds, s) for s in times]
 
 
@@ -123,7 +124,8 @@ def front_dataset(ds, heavy=0) -> xr.Dataset:
             "featureType": "timeSeries",
             "head_speed_m_s": head_speed(ds, heavy),
             "theory_head_speed_m_s": theory_head_speed(ds, heavy),
-            "head_speed_window_s": "0.3 - 1.0 (least squares)"})
+            "head_speed_window_s": f"{HEAD_WINDOW[0]:g} - {HEAD_WINDOW[1]:g} (least squares)",
+            "fluid_x_end_m": fluid_extent(ds)[1]})
     return res
 
 

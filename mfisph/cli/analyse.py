@@ -65,7 +65,7 @@ def _bench(args):
 def _stress(args):
     from mfisph.studies import stability as stress
 
-    stress.summarise(args.runs, args.table, args.plot)
+    stress.summarise(args.runs, args.table, args.plot, still=args.still)
     return 0
 
 
@@ -136,22 +136,16 @@ def add_commands(sub):
     pk.add_argument("--t-end", type=float, default=0.5)
     pk.add_argument("--repeats", type=int, default=3)
     pk.set_defaults(handler=_skip)
-    pv = sub.add_parser("validate", help="front Froude number against two-layer theory")
-    pv.add_argument("runs", nargs="+", help="lock-release trajectories")
-    pv.add_argument("--table", required=True)
-    pv.add_argument("--plot", required=True)
-    pv.set_defaults(handler=_validate)
-    pg = sub.add_parser("gallery", help="gallery runs against their references: table, "
-                                        "one figure per case")
-    pg.add_argument("runs", nargs="+", help="gallery run outputs (finished or .partial)")
-    pg.add_argument("--table", required=True)
+    _table_and_plot(sub, "validate", "front Froude number against two-layer theory",
+                    "lock-release trajectories", _validate)
+    pg = _table_and_plot(sub, "gallery", "gallery runs against their references: table, "
+                         "one figure per case", "gallery run outputs (finished or .partial)",
+                         _gallery, plot=None)
     pg.add_argument("--plots", required=True, help="folder for <case>.png")
-    pg.set_defaults(handler=_gallery)
-    ps = sub.add_parser("stress", help="classify stress runs: table and stability map")
-    ps.add_argument("runs", nargs="+", help="run outputs (finished or .partial)")
-    ps.add_argument("--table", required=True)
-    ps.add_argument("--plot", required=True)
-    ps.set_defaults(handler=_stress)
+    pst = _table_and_plot(sub, "stress", "classify stress runs: table and stability map",
+                          "run outputs (finished or .partial)", _stress)
+    pst.add_argument("--still", nargs="*", default=[],
+                     help="those of the runs that start at rest and should stay there")
     pb = sub.add_parser("bench", help="table and Pareto plot of run time against error")
     pb.add_argument("runs", nargs="+")
     pb.add_argument("--reference", required=True, help="the finest run")
@@ -176,3 +170,14 @@ def add_commands(sub):
     pf.add_argument("--out", required=True)
     pf.add_argument("--times", type=float, nargs="+", help="snapshot times, s")
     pf.set_defaults(handler=_figure)
+
+
+def _table_and_plot(sub, name, help, runs_help, handler, plot="--plot"):
+    """A sweep command: run files in, a table (and a plot) out."""
+    p = sub.add_parser(name, help=help)
+    p.add_argument("runs", nargs="+", help=runs_help)
+    p.add_argument("--table", required=True)
+    if plot:
+        p.add_argument(plot, required=True)
+    p.set_defaults(handler=handler)
+    return p

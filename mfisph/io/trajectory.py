@@ -88,9 +88,16 @@ class TrajectoryWriter:
         self.tmp.parent.mkdir(parents=True, exist_ok=True)
         if self.tmp.exists():
             self.tmp.unlink()
-        ds = netCDF4.Dataset(self.tmp, "w", format="NETCDF4")
-        self.ds = ds
+        self.ds = netCDF4.Dataset(self.tmp, "w", format="NETCDF4")
         self.frame = 0
+        self._define_static(particles, fluid_names)
+        self._define_fields(particles.n)
+        self._set_global_attrs(attrs)
+        self.ds.sync()
+
+    def _define_static(self, particles, fluid_names):
+        """Dimensions, time, and what never changes: particle id, fluid and kind."""
+        ds = self.ds
         n = particles.n
         ds.createDimension("time", None)
         ds.createDimension("particle", n)
@@ -115,6 +122,10 @@ class TrajectoryWriter:
         kd.flag_values = np.array([0, 1, 2], dtype=np.int8)
         kd.flag_meanings = KIND_MEANINGS
         kd[:] = particles.kind.astype(np.int8)
+
+    def _define_fields(self, n):
+        """The per-frame variables (x, y, u, v, p, rho[, nu_t]) and the flags."""
+        ds = self.ds
         for name in self.fields:
             std, long, units = _FIELDS[name]
             var = ds.createVariable(name, "f4", ("time", "particle"), zlib=True,
@@ -134,6 +145,9 @@ class TrajectoryWriter:
         fg.flag_masks = np.array([1, 2, 4], dtype=np.int8)
         fg.flag_meanings = FLAG_MEANINGS
         fg.coordinates = "time particle x y"
+
+    def _set_global_attrs(self, attrs):
+        ds = self.ds
         now = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
         base = {
             "Conventions": "CF-1.11",
@@ -149,7 +163,6 @@ class TrajectoryWriter:
         base.update(attrs)
         for k, v in base.items():
             ds.setncattr(k, _clean_attr(v))
-        ds.sync()
 
     def write(self, t, particles, diag):
         """Append one frame at simulated time ``t`` (s) and sync it to disk."""

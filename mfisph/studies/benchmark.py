@@ -18,6 +18,7 @@ from mfisph.analysis.measures import (
     front_series,
     head_speed,
     heavy_thickness,
+    snapshot_times,
     theory_head_speed,
 )
 from mfisph.defaults import Numerics
@@ -30,11 +31,13 @@ def _profile(ds, k, edges):
                            ds["kind"].values, 0, edges, float(ds.attrs["dx"]))
 
 
-def summarise(files, reference, out_csv, times=(1.08, 2.155)):
+def summarise(files, reference, out_csv, times=None):
     """One row per run: cost figures from the file attributes, errors against the
-    reference run and theory. Returns the rows."""
+    reference run and theory (profiles at ``times``, s; default the scene snapshots).
+    Returns the rows."""
     ref = open_trajectory(reference)
-    edges = np.linspace(0.0, 1.0, 26)
+    times = snapshot_times(ref) if times is None else times
+    edges = np.linspace(float(ref.attrs["tank_xmin"]), float(ref.attrs["tank_xmax"]), 26)
     ref_front = front_series(ref)
     rows = []
     for f in files:

@@ -21,8 +21,9 @@ from mfisph.io.tables import write_rows
 from mfisph.io.trajectory import open_trajectory, partial_path
 
 
-def classify(path, still=False, depth=0.25):
-    """Row of checks for one stress run (finished ``path`` or its ``.partial``)."""
+def classify(path, still=False):
+    """Row of checks for one stress run (finished ``path`` or its ``.partial``); ``still``:
+    the run starts at rest and should stay there (its depth H is read from the first frame)."""
     p = Path(path)
     src = p if p.exists() else partial_path(p)
     row = {"run": p.stem, "finished": p.exists()}
@@ -43,9 +44,10 @@ def classify(path, still=False, depth=0.25):
     vol = fluid_volumes(ds)
     row["volume_change"] = float(np.abs(vol - vol[0]).max() / vol[0].min())
     ek, ep, lost = energy_budget(ds)
+    m = fluid_mask(ds)
+    depth = float(ds["y"].values[0, m].max() + 0.5 * row["dx"] - ds.attrs["tank_ymin"])
     scale = max(-ep.min(), 1000 * 9.81 * depth ** 2 / 2 * 0.01 if still else 0, 1e-9)
     row["energy_excess"] = float((ek + ep).max() / scale)
-    m = fluid_mask(ds)
     sp = np.hypot(ds["u"].values[-1, m], ds["v"].values[-1, m])
     row["max_speed_end"] = float(sp.max())
     ok = row["finished"] and row["volume_change"] <= 0.01 and row["energy_excess"] <= 0.01
@@ -56,11 +58,21 @@ def classify(path, still=False, depth=0.25):
     return row
 
 
-def summarise(files, out_csv, out_png, still_names=("stratified",)):
-    rows = [classify(f, still=any(s in Path(f).stem for s in still_names)) for f in files]
+def summarise(files, out_csv, out_png, still=()):
+    """Classify ``files`` (those also in ``still`` as cases at rest); write the table and the
+    stability map. Returns the rows."""
+    still = {Path(f).resolve() for f in still}
+    rows = [classify(f, still=Path(f).resolve() in still) for f in files]
+    for r, f in zip(rows, files):
+        r["still"] = Path(f).resolve() in still
     write_rows(rows, out_csv, first="run")
     _plot(rows, out_png)
     return rows
+
+
+def _mode(rows, key):
+    vals = [r[key] for r in rows]
+    return max(set(vals), key=vals.count) if vals else None
 
 
 def _plot(rows, out):
@@ -72,7 +84,13 @@ def _plot(rows, out):
     colours = {"stable": "#38a169", "failed checks": "#d69e2e", "diverged": "#e53e3e",
                "no output": "0.6"}
     fig, axs = plt.subplots(1, 2, figsize=(10, 3.8))
-    cfl = [r for r in rows if r["run"].startswith("cfl")]
+    # each panel holds the runs that differ from the sweep's common setting in its own
+    # parameter only: cfl and dx at the most common density ratio, the density ratio at the
+    # most common cfl and dx (moving, unjittered runs)
+    moving = [r for r in rows if not r.get("still") and r.get("jitter", 0.0) == 0.0
+              and "dx" in r]
+    ratio0, cfl0, dx0 = (_mode(moving, k) for k in ("density_ratio", "cfl", "dx"))
+    cfl = [r for r in moving if r["density_ratio"] == ratio0]
     for r in cfl:
         axs[0].scatter(r.get("dx", np.nan), r.get("cfl", np.nan), s=160,
                        c=colours[r["outcome"]], edgecolor="k")
@@ -81,14 +99,14 @@ def _plot(rows, out):
     axs[0].set_xlabel("dx (m)")
     axs[0].set_ylabel("time-step factor cfl")
     axs[0].set_title("time-step sweep (label: time reached)", fontsize=9)
-    rat = [r for r in rows if r["run"].startswith("ratio")]
+    rat = [r for r in moving if r["cfl"] == cfl0 and r["dx"] == dx0]
     for r in rat:
         axs[1].scatter(r.get("density_ratio", np.nan), r.get("t_reached", 0), s=160,
                        c=colours[r["outcome"]], edgecolor="k")
     axs[1].set_xscale("log")
     axs[1].set_xlabel("density ratio rho_heavy / rho_light")
     axs[1].set_ylabel("time reached (s)")
-    axs[1].set_title("density-ratio sweep, dx = 0.02 m", fontsize=9)
+    axs[1].set_title(f"density-ratio sweep, dx = {dx0:g} m, cfl = {cfl0:g}", fontsize=9)
     for name, c in colours.items():
         axs[1].scatter([], [], c=c, s=80, edgecolor="k", label=name)
     axs[1].legend(fontsize=7)

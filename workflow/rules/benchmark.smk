@@ -1,4 +1,4 @@
-# Run time against error (issue 4): `snakemake -j2 benchmark`.
+# Run time against error: `snakemake -j2 benchmark`.
 rule bench_run:
     conda:
         "../envs/mfisph.yaml"

@@ -68,6 +68,7 @@ STRESS = config.get("stress", {})
 
 
 def stress_cases():
+    """case -> (scene, dx, extra run options, t_end); STILL_CASES: those that start at rest."""
     cases = {}
     for dx in STRESS.get("cfl_dx", []):
         for c in STRESS.get("cfl", []):
@@ -88,6 +89,7 @@ def stress_cases():
 
 
 CASES = stress_cases()
+STILL_CASES = [c for c in CASES if CASES[c][0] == "stratified_rest"]
 
 # -- validation across density ratio and lock length
 VAL = config.get("validate", {})

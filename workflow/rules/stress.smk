@@ -35,5 +35,7 @@ rule stress:
         f"{RES}/logs/stress.log",
     params:
         runs=" ".join(f"{RES}/stress/{c}.nc" for c in CASES),
+        still=" ".join(f"{RES}/stress/{c}.nc" for c in STILL_CASES),
     shell:
-        "mfisph stress {params.runs} --table {output.table} --plot {output.plot} 2> {log}"
+        "mfisph stress {params.runs} --still {params.still} --table {output.table} "
+        "--plot {output.plot} 2> {log}"
