@@ -11,11 +11,29 @@ Quick start::
     interface(ds, 1.08)["interface_height"]   # interface height along x, m
 """
 
-from mfisph._version import __version__  # noqa: E402
-from mfisph.analysis.measures import front, grid, interface  # noqa: E402
-from mfisph.case.scene import Scene, SceneError, load_scene  # noqa: E402
-from mfisph.io.trajectory import open_trajectory  # noqa: E402
-from mfisph.simulation.runner import RunFailed, run  # noqa: E402
+from mfisph._version import __version__
 
-__all__ = ["Scene", "SceneError", "load_scene", "run", "RunFailed", "open_trajectory", "front",
-           "grid", "interface", "__version__"]
+# The public names, imported when first used (PEP 562): reading a scene or a trajectory
+# does not load the solver (Numba kernels, pyamg).
+_PUBLIC = {
+    "Scene": "mfisph.case.scene", "SceneError": "mfisph.case.scene",
+    "load_scene": "mfisph.case.scene",
+    "run": "mfisph.simulation.runner", "RunFailed": "mfisph.simulation.runner",
+    "open_trajectory": "mfisph.io.trajectory",
+    "front": "mfisph.analysis.measures", "grid": "mfisph.analysis.measures",
+    "interface": "mfisph.analysis.measures",
+}
+
+__all__ = [*_PUBLIC, "__version__"]
+
+
+def __getattr__(name):
+    if name in _PUBLIC:
+        import importlib
+
+        return getattr(importlib.import_module(_PUBLIC[name]), name)
+    raise AttributeError(f"module 'mfisph' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(__all__)

@@ -145,3 +145,16 @@ def test_a_particle_that_leaves_is_removed_counted_and_the_run_goes_on():
     assert m.losses.attrs()["n_lost_particles"] == [1]
     assert m.losses.attrs()["lost_volume_m2"] == [pytest.approx(0.02 ** 2)]
     assert ps.y[:ps.nfluid][~m.losses.lost].max() < 0.25  # the rest stayed in the tank
+
+
+def test_reading_a_scene_does_not_load_the_solver():
+    """The layout keeps the case light: validating a scene needs neither Numba nor pyamg."""
+    import subprocess
+    import sys
+
+    code = ("import sys; from mfisph import load_scene; "
+            f"load_scene({str(SCENES / 'lock_exchange.yaml')!r}); "
+            "print('pyamg' in sys.modules, 'numba' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout.split()
+    assert out == ["False", "False"]
