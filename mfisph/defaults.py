@@ -111,8 +111,12 @@ class Numerics:
         the step, with zero velocity, and count it (``n_wall_corrections`` in the output).
         A safety net against leaks; default True.
     shifting : float
-        Particle-shifting coefficient A of Lind et al. (2012), dr = -A h |u| dt grad C;
-        0 switches it off (the paper has none). Default 0.0.
+        Particle-shifting coefficient A of Lind et al. (2012), dr = -A h |u| dt grad C, with
+        the normal component removed at the free surface and at fluid-fluid interfaces;
+        0 switches it off (the paper has none). Default 0.0: on the lock exchange (no SPS,
+        0.3-1.0 s) A = 2 brings the head speed from -19.0 to -10.2 % of theory at dx = 0.02
+        (energy gain 2.0 -> 2.4 % of the released PE) but not at dx = 0.01 (-8.3 -> -10.1 %,
+        energy gain 2.8 -> 11.7 %).
     c_i : float
         Yoshizawa constant for the SPS turbulent kinetic energy K = C_I dx^2 |S|^2 in eq 14
         (SPHysics value, the code the paper cites). Default 0.0066.

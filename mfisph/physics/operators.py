@@ -246,24 +246,43 @@ def fluid_solid_density(offsets, nbr, w, w0, is_fluid):
 
 
 @njit(cache=True, parallel=True)
-def shifting_displacement(offsets, nbr, rx, ry, dwr, vol, nfluid, surface, near_surface, coef):
+def shifting_displacement(offsets, nbr, rx, ry, dwr, vol, rho0, nfluid, surface, near_surface,
+                          coef):
     """Fickian particle shifting, Lind et al. (2012): dr_a = -coef grad C_a, m.
 
     grad C_a = sum_b V_b grad_a W_ab (solids included, so a wall pushes back). ``coef`` is
     A h U dt (m^2). On and next to the free surface the component along the surface normal
-    n = -grad C / |grad C| is removed, so shifting does not spray surface particles outward.
+    n = -grad C / |grad C| is removed, so shifting does not spray surface particles outward;
+    a particle with a fluid of another density in its support (a fluid-fluid interface) keeps
+    only the component along the interface, normal to grad rho0 = sum_b V_b (rho0_b - rho0_a)
+    grad_a W_ab over its fluid neighbours (Mokos et al. 2017), so shifting never carries a
+    particle across the interface (which would raise the potential energy).
     """
     dxs = np.zeros(nfluid)
     dys = np.zeros(nfluid)
     for a in prange(nfluid):
         gx = 0.0
         gy = 0.0
+        rx_ = 0.0
+        ry_ = 0.0
         for k in range(offsets[a], offsets[a + 1]):
-            f = vol[nbr[k]] * dwr[k]
+            b = nbr[k]
+            f = vol[b] * dwr[k]
             gx += f * rx[k]
             gy += f * ry[k]
+            if b < nfluid:
+                drho = rho0[b] - rho0[a]
+                rx_ += f * drho * rx[k]
+                ry_ += f * drho * ry[k]
         sx = -coef * gx
         sy = -coef * gy
+        gr = np.sqrt(rx_ * rx_ + ry_ * ry_)
+        if gr > 0.0:
+            nx = rx_ / gr
+            ny = ry_ / gr
+            d = sx * nx + sy * ny
+            sx -= d * nx
+            sy -= d * ny
         if surface[a] or near_surface[a]:
             g = np.sqrt(gx * gx + gy * gy)
             if g > 0.0:

@@ -313,7 +313,7 @@ class FickianShifting:
         nf = ps.nfluid
         umax = float(np.sqrt(ps.u[:nf] ** 2 + ps.v[:nf] ** 2).max()) if nf else 0.0
         coef = self.coefficient * self.h * umax * dt
-        sx, sy = shifting_displacement(*nb, *geom[:2], geom[3], ps.vol, nf, surface,
+        sx, sy = shifting_displacement(*nb, *geom[:2], geom[3], ps.vol, ps.rho0, nf, surface,
                                        near_surface(*nb, surface), coef)
         source.moved(ps, nb, geom, sx, sy)
         ps.x[:nf] += sx

@@ -10,7 +10,7 @@ from conftest import SCENES
 from mfisph import load_scene
 from mfisph.case.particles import solid_cells
 from mfisph.physics import terms as T
-from mfisph.physics.operators import number_density_gradient
+from mfisph.physics.operators import number_density_gradient, shifting_displacement
 from mfisph.physics.turbulence import NoClosure, SPSClosure
 from mfisph.simulation.model import Model
 
@@ -125,3 +125,36 @@ def test_state_dict_round_trip_repeats_the_run_bitwise():
     run(b, 3)
     for name in ("x", "y", "u", "v", "p"):
         assert np.array_equal(getattr(a.particles, name), getattr(b.particles, name)), name
+
+
+def test_shifting_never_moves_a_particle_across_a_fluid_interface():
+    """At a fluid-fluid interface shifting keeps only the component along the interface
+    (normal to grad rho0), so it cannot carry heavy fluid up into light (Mokos et al. 2017);
+    away from it, the full Fickian shift acts."""
+    m = model(shifting=1.0, initial_jitter=0.2)
+    ps = m.particles
+    nf = ps.nfluid
+    nb, geom = m.locate("neighbours")
+    none = np.zeros(ps.n, dtype=bool)
+    sx, sy = shifting_displacement(*nb, *geom[:2], geom[3], ps.vol, ps.rho0, nf, none, none,
+                                   1e-3)
+    off, nbr = nb
+    rho0 = ps.rho0
+    at_interface = np.array([np.any((nbr[off[a]:off[a + 1]] < nf)
+                                    & (rho0[nbr[off[a]:off[a + 1]]] != rho0[a]))
+                             for a in range(nf)])
+    assert at_interface.sum() > 10 and (~at_interface).sum() > 10
+    for a in np.flatnonzero(at_interface):
+        k = slice(off[a], off[a + 1])
+        b = nbr[k]
+        f = np.where(b < nf, ps.vol[b] * geom[3][k] * (rho0[b] - rho0[a]), 0.0)
+        gx, gy = np.sum(f * geom[0][k]), np.sum(f * geom[1][k])
+        normal = (sx[a] * gx + sy[a] * gy) / np.hypot(gx, gy)
+        assert abs(normal) <= 1e-12 * max(np.hypot(sx[a], sy[a]), 1e-30) + 1e-18
+    assert np.hypot(sx[at_interface], sy[at_interface]).max() > 0.0  # tangential remains
+    # away from the interface: dr = -coef grad C exactly
+    a = int(np.flatnonzero(~at_interface)[0])
+    k = slice(off[a], off[a + 1])
+    gC = (np.sum(ps.vol[nbr[k]] * geom[3][k] * geom[0][k]),
+          np.sum(ps.vol[nbr[k]] * geom[3][k] * geom[1][k]))
+    assert sx[a] == pytest.approx(-1e-3 * gC[0]) and sy[a] == pytest.approx(-1e-3 * gC[1])
