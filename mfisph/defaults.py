@@ -62,6 +62,18 @@ class Numerics:
         twice the iterations of the first one after a rebuild); in between only the
         fine-level matrix is swapped in. Default 20 (10^4 unknowns: the set-up is ~3 times
         a solve, and the iteration count grew by ~1 over 20 steps).
+    ppe_amg_theta : float
+        Strength-of-connection threshold of the AMG aggregation (pyamg's ``symmetric``
+        measure): couplings weaker than theta times the row's strongest are ignored when
+        aggregating. Default 0.1. The PPE's 20-neighbour stencil with theta = 0 coarsens
+        10 362 unknowns to 408 in one level (aggregates of ~25 particles: a weak coarse
+        correction); theta = 0.05 / 0.1 give 1139 / 1675 and two more levels. dx = 0.005
+        lock exchange with SPS to 0.3 s, 2 threads: 2435 / 1405 / 1209 BiCGSTAB iterations,
+        PPE solve 7.05 / 5.1-5.4 / 5.6 s for theta = 0 / 0.05 / 0.1 (0.25 falls apart: 62
+        iterations per solve on a captured matrix). To 2.155 s the run diverges at t =
+        1.509 s with theta = 0 and at 1.889 s with 0.05, and runs through with 0.1 (9.3
+        iterations per step): at this resolution the step is only marginally stable, and
+        round-off-level changes decide whether it survives.
     ppe_maxiter : int
         Iteration cap; not reaching ``ppe_rtol`` stops the run with an error. Default 200.
     wall_layers : int
@@ -139,6 +151,7 @@ class Numerics:
     ppe_solver: str = "amg"
     ppe_rtol: float = 1e-8
     ppe_maxiter: int = 200
+    ppe_amg_theta: float = 0.1
     ppe_rebuild_every: int = 20
     wall_layers: int = 0
     pressure_gradient: str = "local_symmetric"
@@ -172,7 +185,7 @@ class Numerics:
         else:
             off.add("density_reinit")
         if self.ppe_solver != "amg":
-            off.update({"ppe_rebuild_every", "ppe_rtol", "ppe_maxiter"})
+            off.update({"ppe_rebuild_every", "ppe_rtol", "ppe_maxiter", "ppe_amg_theta"})
         return off
 
 

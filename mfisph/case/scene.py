@@ -210,6 +210,7 @@ def check_numerics(numerics, prefix: str) -> None:
                              f"{', '.join(choices)}")
     for key in POSITIVE_NUMERICS:
         _positive(getattr(numerics, key), f"{prefix}{key}")
+    _fraction(numerics.ppe_amg_theta, f"{prefix}ppe_amg_theta")
 
 
 def _positive(value, key):

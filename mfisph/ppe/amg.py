@@ -292,12 +292,13 @@ class Hierarchy:
     set-up is deterministic: the same matrix gives the same hierarchy.
     """
 
-    def __init__(self, A, max_coarse: int = 50):
+    def __init__(self, A, max_coarse: int = 50, theta: float = 0.0):
         # 'local' weighting bounds the Jacobi prolongation smoother row by row instead of
         # estimating a spectral radius from random vectors: 28 instead of 50 ms per set-up at
         # 10^4 unknowns, +0.8 iterations per solve, and no random numbers at all
         ml = pyamg.smoothed_aggregation_solver(
             A, symmetry="nonsymmetric", max_coarse=max_coarse,
+            strength=("symmetric", {"theta": theta}),
             smooth=("jacobi", {"omega": 4.0 / 3.0, "weighting": "local"}))
         levels = ml.levels
         self._coarse = [lv.A.tocsr() for lv in levels]

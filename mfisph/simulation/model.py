@@ -123,7 +123,7 @@ class Model:
         h = num.h_over_dx * dx
         n0 = rest_number_density(num.h_over_dx, dx, KERNELS[num.kernel])
         solver = PressureSolver(num.ppe_solver, num.ppe_rtol, num.ppe_maxiter,
-                                num.ppe_rebuild_every)
+                                num.ppe_rebuild_every, num.ppe_amg_theta)
         densities = [f.density for f in scene.fluids]
         return cls(
             scene=scene, dx=dx, numerics=num, particles=ps, h=h, n0=n0,
