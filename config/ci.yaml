@@ -34,3 +34,4 @@ validate:
 gallery:
   dam_break: [0.02]
   standing_wave: [0.04]
+  three_layer_rest: [0.04]

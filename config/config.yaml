@@ -47,3 +47,4 @@ validate:
 gallery:
   dam_break: [0.02, 0.01, 0.005]
   standing_wave: [0.02, 0.01]
+  three_layer_rest: [0.02, 0.01]

@@ -87,14 +87,8 @@ def _gallery(args):
     for r in rows:
         status = "agrees" if r["agrees"] else "does not agree"
         stop = "" if r["finished"] else f", stopped: {r['failure']}"
-        if r["case"] == "dam_break":
-            print(f"dam_break dx {r['dx']:g}: surge front vs Martin & Moyce "
-                  f"{r['errors_at_T']} -- {status}{stop}")
-        else:
-            print(f"standing_wave dx {r['dx']:g}: period {r['period_s']:.3f} s vs theory "
-                  f"{r['theory_period_s']:.3f} s ({100 * r['period_error']:+.1f} %), amplitude "
-                  f"lost per half period {100 * r['amplitude_loss_per_half_period']:.1f} %, "
-                  f"breakdown at t = {r['breakdown_t_s']:.2f} s -- {status}{stop}")
+        print(f"{r['case']} dx {r['dx']:g}: {gallery.CASES[r['case']].summary(r)} -- "
+              f"{status}{stop}")
     return 0
 
 

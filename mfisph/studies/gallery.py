@@ -12,6 +12,9 @@ that diverged is analysed up to where it stopped and says so in its row and lege
   lost per half period there (the scheme's numerical damping: viscous decay at nu = 1e-6 is
   1e-5 per period; a negative loss is energy created), and when the surface signal first
   exceeds 1.5 times its start (a breakdown).
+- ``three_layer_rest``: three fluids stably stratified at rest against the exact piecewise-
+  linear hydrostatic pressure (:meth:`ThreeLayerRest.exact`), the spurious speed, and how far
+  each layer's mean height drifts.
 """
 
 from __future__ import annotations
@@ -102,6 +105,10 @@ class DamBreak:
                              and row["above_ritter_bound"] <= dx / a)
         ds.close()
         return row
+
+    @staticmethod
+    def summary(row) -> str:
+        return f"surge front vs Martin & Moyce {row['errors_at_T']}"
 
     def plot(self, paths, out):
         import matplotlib.pyplot as plt
@@ -198,6 +205,14 @@ class StandingWave:
         ds.close()
         return row
 
+    @staticmethod
+    def summary(row) -> str:
+        return (f"period {row['period_s']:.3f} s vs theory {row['theory_period_s']:.3f} s "
+                f"({100 * row['period_error']:+.1f} %), amplitude lost per half period "
+                f"{100 * row['amplitude_loss_per_half_period']:.1f} %, "
+                + (f"breakdown at t = {row['breakdown_t_s']:.2f} s"
+                   if np.isfinite(row["breakdown_t_s"]) else "no breakdown"))
+
     def plot(self, paths, out):
         import matplotlib.pyplot as plt
 
@@ -221,7 +236,123 @@ class StandingWave:
                 r"$\eta_{\mathrm{left}} - \eta_{\mathrm{right}}$ (m)", "standing wave, first mode")
 
 
-CASES = {"dam_break": DamBreak(), "standing_wave": StandingWave()}
+class ThreeLayerRest:
+    """Layers at rest: the pressure against the exact hydrostatic profile of the starting
+    layers (each fluid's density between its starting bottom and top), the spurious speed
+    against the long-wave speed sqrt(g H), and the drift of each layer's mean height."""
+
+    pressure_tolerance = 0.05
+    """Mean |p - p_exact| below 0.75 H, over the last five frames, as a fraction of the bed
+    pressure, that counts as agreement (the P = 0 condition on the top row's centres, dx/2
+    below the water line, alone makes rho g dx / 2)."""
+    speed_tolerance = 0.02
+    """Median fluid speed at the end, as a fraction of sqrt(g H), that counts as at rest."""
+
+    @staticmethod
+    def layers(ds):
+        """[(bottom, top, density)] of the starting layers, bottom first, and the depth H."""
+        dx = float(ds.attrs["dx"])
+        m = fluid_mask(ds)
+        fl = ds["fluid"].values[m]
+        y0 = ds["y"].values[0][m]
+        dens = np.atleast_1d(ds.attrs["fluid_densities"])
+        lay = sorted((float(y0[fl == f].min()) - 0.5 * dx, float(y0[fl == f].max()) + 0.5 * dx,
+                      float(dens[f])) for f in np.unique(fl))
+        return lay, lay[-1][1]
+
+    @staticmethod
+    def exact(y, layers, g):
+        """Hydrostatic pressure (Pa) at heights y (m) under the stacked layers."""
+        y = np.asarray(y, dtype=float)
+        p = np.zeros_like(y)
+        for lo, hi, rho in layers:
+            p += rho * g * np.clip(hi - np.maximum(y, lo), 0.0, hi - lo)
+        return p
+
+    def row(self, path) -> dict:
+        ds, finished, failure = _open(path)
+        g = abs(float(np.atleast_1d(ds.attrs["gravity"])[-1]))
+        layers, depth = self.layers(ds)
+        m, lost = _fluid(ds)
+        bed = float(self.exact([0.0], layers, g)[0])
+        errs = []
+        for k in range(max(ds.sizes["time"] - 5, 0), ds.sizes["time"]):
+            y, p = ds["y"].values[k][m], ds["p"].values[k][m]
+            sel = (y < 0.75 * depth) & ~lost[k]
+            errs.append(np.abs(p[sel] - self.exact(y[sel], layers, g)).mean())
+        speed = np.hypot(ds["u"].values[-1][m], ds["v"].values[-1][m])[~lost[-1]]
+        fl = ds["fluid"].values[m]
+        drift = max(abs(float(ds["y"].values[-1][m][fl == f].mean()
+                              - ds["y"].values[0][m][fl == f].mean())) for f in np.unique(fl))
+        c = math.sqrt(g * depth)
+        row = {"case": "three_layer_rest", "run": Path(path).stem, "dx": float(ds.attrs["dx"]),
+               "finished": finished, "failure": failure,
+               "t_reached": float(ds["time"].values[-1]), "depth_m": depth,
+               "bed_pressure_pa": bed, "pressure_error": float(np.mean(errs)) / bed,
+               "median_speed_end_m_s": float(np.median(speed)),
+               "max_speed_end_m_s": float(speed.max()),
+               "layer_drift_m": drift,
+               "n_lost_particles": int(np.sum(ds.attrs.get("n_lost_particles", 0))),
+               "wall_time_s": float(ds.attrs.get("wall_time_s", np.nan))}
+        row["agrees"] = bool(finished and row["pressure_error"] <= self.pressure_tolerance
+                             and row["median_speed_end_m_s"] <= self.speed_tolerance * c)
+        ds.close()
+        return row
+
+    @staticmethod
+    def summary(row) -> str:
+        return (f"pressure error {100 * row['pressure_error']:.1f} % of the bed pressure, "
+                f"speed at the end median {row['median_speed_end_m_s']:.3f} / max "
+                f"{row['max_speed_end_m_s']:.3f} m/s, layer drift "
+                f"{1000 * row['layer_drift_m']:.2f} mm")
+
+    def plot(self, paths, out):
+        import matplotlib.pyplot as plt
+
+        from mfisph.analysis.figures import save
+
+        fig, (ax, bx) = plt.subplots(1, 2, figsize=(9.0, 3.8))
+        for p in sorted(paths, key=lambda q: -_open(q)[0].attrs["dx"]):
+            ds, finished, _ = _open(p)
+            g = abs(float(np.atleast_1d(ds.attrs["gravity"])[-1]))
+            layers, depth = self.layers(ds)
+            m, lost = _fluid(ds)
+            keep = ~lost[-1]
+            y, pr = ds["y"].values[-1][m][keep], ds["p"].values[-1][m][keep]
+            label = f"dx = {float(ds.attrs['dx']):g} m"
+            if not finished:
+                label += f" (stopped at t = {float(ds['time'].values[-1]):.2f} s)"
+            pts = ax.scatter(pr, y, s=3, lw=0, alpha=0.6, label=label)
+            sp = np.hypot(ds["u"].values[:, m], ds["v"].values[:, m])
+            t = ds["time"].values
+            bx.semilogy(t[1:], np.median(sp, axis=1)[1:], color=pts.get_facecolor()[0],
+                        lw=1.3, label=f"{label}, median")
+            bx.semilogy(t[1:], sp.max(axis=1)[1:], color=pts.get_facecolor()[0], lw=0.8,
+                        ls=":", label=f"{label}, max")
+            ds.close()
+        yy = np.linspace(0.0, depth, 200)
+        ax.plot(self.exact(yy, layers, g), yy, "k-", lw=1.0, label="exact hydrostatic")
+        for lo, _, _ in layers[1:]:
+            ax.axhline(lo, color="0.6", lw=0.6, ls="--")
+        ax.set_xlabel("p (Pa)")
+        ax.set_ylabel("y (m)")
+        ax.set_title("(a) pressure at the end", fontsize=9)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, loc="upper right", markerscale=4)
+        bx.axhline(self.speed_tolerance * math.sqrt(g * depth), color="k", lw=0.8, ls="--",
+                   label=r"2 % of $\sqrt{gH}$")
+        bx.set_xlabel("t (s)")
+        bx.set_ylabel("fluid speed (m/s)")
+        bx.set_title("(b) spurious speed", fontsize=9)
+        bx.grid(alpha=0.3, which="both")
+        bx.legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+        fig.suptitle("three layers at rest (1400 / 1200 / 1000 kg/m$^3$)", fontsize=10)
+        fig.tight_layout()
+        save(fig, out, pdf=False)
+
+
+CASES = {"dam_break": DamBreak(), "standing_wave": StandingWave(),
+         "three_layer_rest": ThreeLayerRest()}
 
 
 def case_of(path) -> str:

@@ -8,6 +8,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -98,7 +99,8 @@ def test_gallery_table_and_figures(pipeline):
 
     with open(pipeline / "gallery" / "gallery.csv") as fh:
         rows = {r["case"]: r for r in csv.DictReader(fh)}
-    assert set(rows) == {"dam_break", "standing_wave"}
+    assert set(rows) == {"dam_break", "standing_wave", "three_layer_rest"}
+    assert np.isfinite(float(rows["three_layer_rest"]["pressure_error"]))
     assert rows["dam_break"]["finished"] == "True"
     assert "T=2.547" in rows["dam_break"]["errors_at_T"]
     sw = rows["standing_wave"]
