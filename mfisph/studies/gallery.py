@@ -46,6 +46,14 @@ def _fluid(ds):
     return m, np.zeros((ds.sizes["time"], int(m.sum())), dtype=bool)
 
 
+def _run_row(case, path, ds, finished, failure) -> dict:
+    """The table columns every case has: which run, how it ended, what it lost and cost."""
+    return {"case": case, "run": Path(path).stem, "dx": float(ds.attrs["dx"]),
+            "finished": finished, "failure": failure,
+            "n_lost_particles": int(np.sum(ds.attrs.get("n_lost_particles", 0))),
+            "wall_time_s": float(ds.attrs.get("wall_time_s", np.nan))}
+
+
 def _finish(fig, ax, out, xlabel, ylabel, title):
     """Labels, grid, the legend beside the axes, and the PNG."""
     from mfisph.analysis.figures import save
@@ -91,16 +99,14 @@ class DamBreak:
         sel = (ref_t >= self.window[0]) & (ref_t <= self.window[1]) & (ref_t <= T[-1])
         err = np.interp(ref_t[sel], T, Z) / ref_z[sel] - 1.0 if sel.any() else np.array([])
         dx = float(ds.attrs["dx"])
-        row = {"case": "dam_break", "run": Path(path).stem, "dx": dx,
-               "finished": finished, "failure": failure, "T_reached": float(T[-1]),
+        row = _run_row("dam_break", path, ds, finished, failure) | {
+               "T_reached": float(T[-1]),
                "column_width_m": a,
                "max_error_vs_martin_moyce": float(np.abs(err).max()) if err.size else np.nan,
                "errors_at_T": "; ".join(f"T={tt:.3f}: {100 * e:+.1f} %"
                                         for tt, e in zip(ref_t[sel], err)),
                "above_ritter_bound": float(np.nanmax(Z - ritter_front(T))),
-               "n_lost_particles": int(np.sum(ds.attrs.get("n_lost_particles", 0))),
-               "n_wall_corrections": int(ds.attrs.get("n_wall_corrections", -1)),
-               "wall_time_s": float(ds.attrs.get("wall_time_s", np.nan))}
+               "n_wall_corrections": int(ds.attrs.get("n_wall_corrections", -1))}
         row["agrees"] = bool(finished and row["max_error_vs_martin_moyce"] <= self.tolerance
                              and row["above_ritter_bound"] <= dx / a)
         ds.close()
@@ -192,14 +198,12 @@ class StandingWave:
                for j in range(len(zc) - 1)]
         loss = (float(1 - (amp[-1] / amp[0]) ** (1.0 / (len(amp) - 1))) if len(amp) > 1
                 else np.nan)
-        row = {"case": "standing_wave", "run": Path(path).stem, "dx": float(ds.attrs["dx"]),
-               "finished": finished, "failure": failure, "t_reached": float(t[-1]),
+        row = _run_row("standing_wave", path, ds, finished, failure) | {
+               "t_reached": float(t[-1]),
                "length_m": length, "depth_m": depth, "period_s": period,
                "theory_period_s": theory, "period_error": period / theory - 1.0,
                "amplitude_loss_per_half_period": loss,
-               "breakdown_t_s": breakdown,
-               "n_lost_particles": int(np.sum(ds.attrs.get("n_lost_particles", 0))),
-               "wall_time_s": float(ds.attrs.get("wall_time_s", np.nan))}
+               "breakdown_t_s": breakdown}
         row["agrees"] = bool(finished and abs(row["period_error"]) <= self.tolerance
                              and not np.isfinite(breakdown))
         ds.close()
@@ -285,15 +289,12 @@ class ThreeLayerRest:
         drift = max(abs(float(ds["y"].values[-1][m][fl == f].mean()
                               - ds["y"].values[0][m][fl == f].mean())) for f in np.unique(fl))
         c = math.sqrt(g * depth)
-        row = {"case": "three_layer_rest", "run": Path(path).stem, "dx": float(ds.attrs["dx"]),
-               "finished": finished, "failure": failure,
+        row = _run_row("three_layer_rest", path, ds, finished, failure) | {
                "t_reached": float(ds["time"].values[-1]), "depth_m": depth,
                "bed_pressure_pa": bed, "pressure_error": float(np.mean(errs)) / bed,
                "median_speed_end_m_s": float(np.median(speed)),
                "max_speed_end_m_s": float(speed.max()),
-               "layer_drift_m": drift,
-               "n_lost_particles": int(np.sum(ds.attrs.get("n_lost_particles", 0))),
-               "wall_time_s": float(ds.attrs.get("wall_time_s", np.nan))}
+               "layer_drift_m": drift}
         row["agrees"] = bool(finished and row["pressure_error"] <= self.pressure_tolerance
                              and row["median_speed_end_m_s"] <= self.speed_tolerance * c)
         ds.close()
