@@ -54,7 +54,7 @@ class Numerics:
     ppe_rtol : float
         Relative residual ||b - A p|| / ||b|| (the true residual, not BiCGSTAB's recurrence)
         the iterative PPE solve must reach. Default 1e-8: the lock-exchange front moved < 1 mm
-        between 1e-4 and 1e-8 at dx = 0.02 and 0.01 (``snakemake benchmark``), but at
+        between 1e-4 and 1e-8 at dx = 0.02 and 0.01 (``snakemake -j2 benchmark``), but at
         dx = 0.005 a run with 1e-6 and a recurrence-only convergence test diverged at
         t = 1.45 s, where 1e-8 ran through; 1e-8 costs ~1.4x the iterations of 1e-6.
     ppe_rebuild_every : int

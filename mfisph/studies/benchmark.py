@@ -1,4 +1,4 @@
-"""Run time against error: the table and Pareto plot of ``snakemake benchmark``.
+"""Run time against error: the table and Pareto plot of ``snakemake -j2 benchmark``.
 
 Errors are measured against references no run is tuned to: the two-layer theory of the
 dense front's head speed (:mod:`mfisph.theory`, 0.446 m/s for the paper's tank; measured as
