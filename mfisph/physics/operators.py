@@ -245,6 +245,19 @@ def fluid_solid_density(offsets, nbr, w, w0, is_fluid):
     return nfl, nso
 
 
+@njit(cache=True)
+def _tangential(sx, sy, nx, ny):
+    """(sx, sy) without its component along the direction (nx, ny) (any length; unchanged
+    when it is zero)."""
+    n = np.sqrt(nx * nx + ny * ny)
+    if n == 0.0:
+        return sx, sy
+    nx /= n
+    ny /= n
+    d = sx * nx + sy * ny
+    return sx - d * nx, sy - d * ny
+
+
 @njit(cache=True, parallel=True)
 def shifting_displacement(offsets, nbr, rx, ry, dwr, vol, rho0, nfluid, surface, near_surface,
                           coef):
@@ -263,8 +276,8 @@ def shifting_displacement(offsets, nbr, rx, ry, dwr, vol, rho0, nfluid, surface,
     for a in prange(nfluid):
         gx = 0.0
         gy = 0.0
-        rx_ = 0.0
-        ry_ = 0.0
+        grx = 0.0
+        gry = 0.0
         for k in range(offsets[a], offsets[a + 1]):
             b = nbr[k]
             f = vol[b] * dwr[k]
@@ -272,25 +285,11 @@ def shifting_displacement(offsets, nbr, rx, ry, dwr, vol, rho0, nfluid, surface,
             gy += f * ry[k]
             if b < nfluid:
                 drho = rho0[b] - rho0[a]
-                rx_ += f * drho * rx[k]
-                ry_ += f * drho * ry[k]
-        sx = -coef * gx
-        sy = -coef * gy
-        gr = np.sqrt(rx_ * rx_ + ry_ * ry_)
-        if gr > 0.0:
-            nx = rx_ / gr
-            ny = ry_ / gr
-            d = sx * nx + sy * ny
-            sx -= d * nx
-            sy -= d * ny
+                grx += f * drho * rx[k]
+                gry += f * drho * ry[k]
+        sx, sy = _tangential(-coef * gx, -coef * gy, grx, gry)
         if surface[a] or near_surface[a]:
-            g = np.sqrt(gx * gx + gy * gy)
-            if g > 0.0:
-                nx = -gx / g
-                ny = -gy / g
-                d = sx * nx + sy * ny
-                sx -= d * nx
-                sy -= d * ny
+            sx, sy = _tangential(sx, sy, gx, gy)
             if surface[a]:
                 sx = 0.0
                 sy = 0.0

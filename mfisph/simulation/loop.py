@@ -11,8 +11,8 @@ is due. Writers, checkpoints, progress and divergence checks are all callbacks:
     Callback(save_checkpoint, WallTimeInterval(5.0))
 
 A schedule is an object with ``due(sim) -> bool`` and ``next_time(t) -> float`` (the next
-simulated time the loop must land on, ``inf`` if none); ``state()`` / ``load_state()`` where
-it counts something a resumed run must continue.
+simulated time the loop must land on, ``inf`` if none). A resumed run passes where a counting
+schedule stood (``SimulatedTimes(times, start=...)``).
 """
 
 from __future__ import annotations
@@ -107,7 +107,6 @@ class Simulation:
         self.step = step
         self.limit = ""
         self.diagnostics = None
-        self.wall_start = time.perf_counter()
 
     def next_landing(self) -> float:
         """The next simulated time a step must end on exactly."""
@@ -126,9 +125,8 @@ class Simulation:
         except PressureSolveError as exc:
             raise Divergence(f"t = {self.t:.4f} s, step {self.step + 1}: {exc}") from None
         self.step += 1
-        landed = limit == "output" and abs(target - self.t - dt) < LANDING_TOL
-        self.t = target if landed else self.t + dt
-        if abs(self.t - target) <= LANDING_TOL:
+        self.t += dt
+        if abs(self.t - target) <= LANDING_TOL:  # on the scheduled time, exactly
             self.t = target
         self.limit = limit
 

@@ -39,6 +39,16 @@ def _open(path):
     return ds, p.exists(), str(ds.attrs.get("failure", ""))
 
 
+def _coarse_first(paths):
+    """The run outputs ordered by resolution, coarsest first (each opened once, closed)."""
+    dxs = []
+    for p in paths:
+        ds, _, _ = _open(p)
+        dxs.append(float(ds.attrs["dx"]))
+        ds.close()
+    return [p for _, p in sorted(zip(dxs, paths), key=lambda c: -c[0])]
+
+
 def _fluid(ds):
     m = fluid_mask(ds)
     if "flags" in ds:
@@ -122,7 +132,7 @@ class DamBreak:
         fig, ax = plt.subplots(figsize=(6.4, 4.2))
         tmax = 0.0
         far = None
-        for p in sorted(paths, key=lambda q: -_open(q)[0].attrs["dx"]):
+        for p in _coarse_first(paths):
             ds, finished, failure = _open(p)
             T, Z, a = self.series(ds)
             tmax = max(tmax, float(T[-1]))
@@ -222,7 +232,7 @@ class StandingWave:
 
         fig, ax = plt.subplots(figsize=(6.8, 3.8))
         theory = None
-        for p in sorted(paths, key=lambda q: -_open(q)[0].attrs["dx"]):
+        for p in _coarse_first(paths):
             ds, finished, failure = _open(p)
             t, s, length, depth = self.series(ds)
             theory = standing_wave_period(length, depth)
@@ -313,7 +323,7 @@ class ThreeLayerRest:
         from mfisph.analysis.figures import save
 
         fig, (ax, bx) = plt.subplots(1, 2, figsize=(9.0, 3.8))
-        for p in sorted(paths, key=lambda q: -_open(q)[0].attrs["dx"]):
+        for p in _coarse_first(paths):
             ds, finished, _ = _open(p)
             g = abs(float(np.atleast_1d(ds.attrs["gravity"])[-1]))
             layers, depth = self.layers(ds)
