@@ -51,9 +51,8 @@ def _label(ds):
     return f"dx = {float(ds.attrs['dx']):g} m, {turb}"
 
 
-def _walls(ax, ds, k=0):
-    m = ds["kind"].values > 0
-    ax.scatter(ds["x"].values[k][m], ds["y"].values[k][m], s=0.6, c="0.55", lw=0)
+def _walls(ax, ds):
+    ax.scatter(ds["solid_x"].values, ds["solid_y"].values, s=0.6, c="0.55", lw=0)
 
 
 def _tank(ax, ds, ymax=None):
@@ -69,7 +68,7 @@ def _snapshots(path, times):
     """``times`` or, when None, the scene snapshot times the file records."""
     if times is not None:
         return tuple(times)
-    with xr.open_dataset(path, decode_times=False) as ds:
+    with xr.open_dataset(path) as ds:
         return snapshot_times(ds)
 
 
@@ -79,7 +78,7 @@ def fig_interface_profiles(profile_files, out, times=None):
     fig, axs = plt.subplots(len(times), 1, figsize=(7.5, 2.4 * len(times)), sharex=True)
     axs = np.atleast_1d(axs)
     for f in profile_files:
-        p = xr.open_dataset(f, decode_times=False)
+        p = xr.open_dataset(f)
         for ax, t in zip(axs, times):
             k = frame_index(p, t)
             ax.plot(p["x"], p["interface_height"][k], lw=1.6,
@@ -131,7 +130,7 @@ def fig_velocity_fields(field_files, out, times=None):
     axs = np.atleast_1d(axs)
     i = 0
     for f in field_files:
-        fld = xr.open_dataset(f, decode_times=False)
+        fld = xr.open_dataset(f)
         for t in times:
             k = frame_index(fld, t)
             _field_panel(axs[i], fld, k, "speed", "viridis", 0, 0.5, quiver=True,
@@ -146,7 +145,7 @@ def fig_velocity_fields(field_files, out, times=None):
 
 
 def _interface_line(ax, prof_file, t, **kw):
-    p = xr.open_dataset(prof_file, decode_times=False)
+    p = xr.open_dataset(prof_file)
     k = frame_index(p, t)
     ax.plot(p["x"], p["interface_height"][k], **({"color": "k", "lw": 1.8} | kw))
     p.close()
@@ -156,7 +155,7 @@ def _panels_per_time(path, times, width, height, trajectory=False):
     """Open a product (or a trajectory) and make one lettered panel per snapshot time
     (default: the scene's); returns (dataset, figure, [(axes, t, frame index)])."""
     times = _snapshots(path, times)
-    fld = open_trajectory(path) if trajectory else xr.open_dataset(path, decode_times=False)
+    fld = open_trajectory(path) if trajectory else xr.open_dataset(path)
     fig, axs = plt.subplots(len(times), 1, figsize=(width, height * len(times)))
     rows = []
     for i, (ax, t) in enumerate(zip(np.atleast_1d(axs), times)):
@@ -200,14 +199,14 @@ def fig_eddy_viscosity(field_file, profile_file, out, times=None):
 def _particles(ax, ds, k, size=2.0):
     m = fluid_mask(ds)
     fl = ds["fluid"].values[m]
-    names = ds["fluid"].attrs["flag_meanings"].split()[1:]
+    names = ds["fluid"].attrs["flag_meanings"].split()
     dens = np.atleast_1d(ds.attrs.get("fluid_densities", [np.nan] * len(names)))
     for f in np.unique(fl):
         s = fl == f
         ax.scatter(ds["x"].values[k][m][s], ds["y"].values[k][m][s], s=size, lw=0,
                    c=FLUID_COLOURS[int(f) % len(FLUID_COLOURS)],
                    label=f"{names[int(f)]}, {float(dens[int(f)]):g} kg/m$^3$")
-    _walls(ax, ds, k)
+    _walls(ax, ds)
 
 
 def _legend_outside(ax):
@@ -235,8 +234,7 @@ def fig_ramp_setup(traj, out):
     """Fig 6: the ramp tank and its three fluids at t = 0."""
     ds = open_trajectory(traj)
     fig, ax = plt.subplots(figsize=(9, 3.0))
-    solid = ds["kind"].values > 0
-    ax.scatter(ds["x"].values[0][solid], ds["y"].values[0][solid], s=1.2, c="0.35", lw=0,
+    ax.scatter(ds["solid_x"].values, ds["solid_y"].values, s=1.2, c="0.35", lw=0,
                marker="s", label="walls (solid particles)")
     m = fluid_mask(ds)
     x0, y0 = ds["x"].values[0][m], ds["y"].values[0][m]
@@ -293,7 +291,7 @@ def fig_front(front_files, out):
     fig, ax = plt.subplots(figsize=(6.5, 4))
     theory, far_wall, t_end = None, None, 0.0
     for f in front_files:
-        d = xr.open_dataset(f, decode_times=False)
+        d = xr.open_dataset(f)
         turb = "on" if d.attrs.get("turbulence_model", "none") != "none" else "off"
         ax.plot(d["time"], d["front_x"], lw=1.5,
                 label=f"dx = {float(d.attrs['dx']):g} m, SPS {turb}: "
@@ -324,7 +322,7 @@ def fig_energy(energy_files, out):
     """Kinetic, potential and dissipated energy against time for every run."""
     fig, ax = plt.subplots(figsize=(6.5, 4))
     for f in energy_files:
-        d = xr.open_dataset(f, decode_times=False)
+        d = xr.open_dataset(f)
         lab = f"dx = {float(d.attrs['dx']):g} m"
         ln = ax.plot(d["time"], d["kinetic_energy"], lw=1.4, label=f"kinetic, {lab}")[0]
         ax.plot(d["time"], d["potential_energy"], lw=1.0, ls="--", color=ln.get_color())

@@ -30,7 +30,7 @@ from mfisph.analysis.measures import (
 )
 from mfisph.case.particles import Kind
 from mfisph.defaults import NU_WATER
-from mfisph.io.trajectory import TIME_UNITS, open_trajectory
+from mfisph.io.trajectory import TIME_ATTRS, open_trajectory
 
 RHO_W = 1000.0
 G = 9.81
@@ -56,10 +56,7 @@ def _attrs(src: xr.Dataset, title: str) -> dict:
 
 def _time_coord(t):
     return xr.DataArray(np.asarray(t, dtype=float), dims="time",
-                        attrs={"standard_name": "time", "units": TIME_UNITS,
-                               "calendar": "standard", "axis": "T",
-                               "units_metadata": "leap_seconds: none",
-                               "long_name": "simulated time since release"})
+                        attrs=dict(TIME_ATTRS))
 
 
 def _identify(res: xr.Dataset, src: xr.Dataset, traj) -> xr.Dataset:

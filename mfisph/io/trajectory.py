@@ -1,7 +1,9 @@
 """CF-1.11 trajectory NetCDF: the data contract of ``shared/design.md``.
 
 One file per run, ``featureType = "trajectory"`` in the orthogonal multidimensional
-representation: dimensions ``time`` (unlimited) and ``particle``. Frames are appended with
+representation: dimensions ``time`` (unlimited) and ``particle`` (the fluid particles), plus
+``solid`` for the wall and dummy particles, which never move: their positions are written once
+(``solid_x``, ``solid_y``) and only their pressure every frame. Frames are appended with
 netCDF4 as the run goes and synced to disk after each, into ``<out>.partial``; the file is
 renamed to ``<out>`` only when the run has finished, so a crashed or killed run never leaves a
 truncated file where a good one was.
@@ -19,8 +21,13 @@ import numpy as np
 from mfisph._version import __version__
 from mfisph.case.particles import Kind
 
-TIME_UNITS = "seconds since 2000-01-01 00:00:00"
-"""CF needs a reference epoch; simulated time is counted from the release at this epoch."""
+TIME_ATTRS = {"units": "s", "long_name": "simulated time since release"}
+"""Simulated time is a duration from the release, not a date: plain seconds with no epoch or
+calendar, so ``xr.open_dataset(f).sel(time=1.08, method="nearest")`` works with xarray's
+defaults (a ``seconds since <epoch>`` unit makes xarray decode datetimes, and the epoch would be
+an invented date). CF section 4.4 is about time coordinates referenced to a date; the one
+finding of the IOOS checker on these files is its section 5.1 rule that a coordinate *named*
+``time`` carry ``standard_name = time`` (which in turn demands an epoch)."""
 
 KIND_MEANINGS = " ".join(k.name.lower() for k in Kind)
 FLAG_MEANINGS = "free_surface interface lost"
@@ -91,39 +98,46 @@ class TrajectoryWriter:
         self.ds = netCDF4.Dataset(self.tmp, "w", format="NETCDF4")
         self.frame = 0
         self._define_static(particles, fluid_names)
-        self._define_fields(particles.n)
+        self._define_fields(particles.nfluid, particles.n - particles.nfluid)
         self._set_global_attrs(attrs)
         self.ds.sync()
 
     def _define_static(self, particles, fluid_names):
-        """Dimensions, time, and what never changes: particle id, fluid and kind."""
+        """Dimensions, time, and what never changes: particle id, fluid and kind of the fluid
+        particles; position and kind of the solid (wall and dummy) particles."""
         ds = self.ds
-        n = particles.n
+        nf = particles.nfluid
         ds.createDimension("time", None)
-        ds.createDimension("particle", n)
+        ds.createDimension("particle", nf)
+        ds.createDimension("solid", particles.n - nf)
         t = ds.createVariable("time", "f8", ("time",))
-        t.standard_name = "time"
-        t.long_name = "simulated time since release"
-        t.units = TIME_UNITS
-        t.calendar = "standard"
-        t.units_metadata = "leap_seconds: none"
-        t.axis = "T"
+        for k, v in TIME_ATTRS.items():
+            t.setncattr(k, v)
         pid = ds.createVariable("particle", "i4", ("particle",))
         pid.cf_role = "trajectory_id"
-        pid.long_name = "particle index"
-        pid[:] = np.arange(n, dtype=np.int32)
+        pid.long_name = "fluid particle index"
+        pid[:] = np.arange(nf, dtype=np.int32)
         fl = ds.createVariable("fluid", "i1", ("particle",))
-        fl.long_name = "fluid of the particle (-1 for wall and dummy particles)"
-        fl.flag_values = np.arange(-1, len(fluid_names), dtype=np.int8)
-        fl.flag_meanings = " ".join(["solid"] + [s.replace(" ", "_") for s in fluid_names])
-        fl[:] = particles.fluid.astype(np.int8)
-        kd = ds.createVariable("kind", "i1", ("particle",))
-        kd.long_name = "particle kind"
-        kd.flag_values = np.array([0, 1, 2], dtype=np.int8)
-        kd.flag_meanings = KIND_MEANINGS
-        kd[:] = particles.kind.astype(np.int8)
+        fl.long_name = "fluid of the particle"
+        fl.flag_values = np.arange(len(fluid_names), dtype=np.int8)
+        fl.flag_meanings = " ".join(s.replace(" ", "_") for s in fluid_names)
+        fl[:] = particles.fluid[:nf].astype(np.int8)
+        for dim, sl, what in (("particle", slice(0, nf), "particle kind"),
+                              ("solid", slice(nf, None), "solid particle kind")):
+            kd = ds.createVariable("kind" if dim == "particle" else "solid_kind", "i1", (dim,))
+            kd.long_name = what
+            kd.flag_values = np.array([0, 1, 2], dtype=np.int8)
+            kd.flag_meanings = KIND_MEANINGS
+            kd[:] = particles.kind[sl].astype(np.int8)
+        for name in ("x", "y"):
+            std, long, units = _FIELDS[name]
+            var = ds.createVariable(f"solid_{name}", "f4", ("solid",))
+            var.standard_name = std
+            var.long_name = long.replace("particle", "wall or dummy particle")
+            var.units = units
+            var[:] = getattr(particles, name)[nf:].astype(np.float32)
 
-    def _define_fields(self, n):
+    def _define_fields(self, n, n_solid):
         """The per-frame variables (x, y, u, v, p, rho[, nu_t]) and the flags."""
         ds = self.ds
         for name in self.fields:
@@ -138,6 +152,14 @@ class TrajectoryWriter:
             # x and y are the positions of the other variables: auxiliary coordinates, so
             # xarray and cf_xarray attach them
             var.coordinates = "time particle" if name in ("x", "y") else "time particle x y"
+        std, long, units = _FIELDS["p"]
+        sp = ds.createVariable("solid_p", "f4", ("time", "solid"), zlib=True, complevel=1,
+                               shuffle=True, chunksizes=(1, max(n_solid, 1)),
+                               fill_value=np.float32(np.nan))
+        sp.standard_name = std
+        sp.long_name = "gauge pressure of the wall and dummy particles (paper 4.1)"
+        sp.units = units
+        sp.coordinates = "time solid_x solid_y"
         fg = ds.createVariable("flags", "i1", ("time", "particle"), zlib=True, complevel=1,
                                chunksizes=(1, n), fill_value=False)
         fg.long_name = ("free-surface (paper 4.2) and interface (paper 4.3) particles, and "
@@ -157,8 +179,9 @@ class TrajectoryWriter:
             "source": f"mfisph {__version__} (multi-fluid ISPH with SPS turbulence)",
             "history": f"{now} created by mfisph {__version__}",
             "references": PAPER,
-            "comment": "Orthogonal multidimensional trajectory representation; walls and "
-                       "dummy particles are included with kind = 1, 2.",
+            "comment": "Orthogonal multidimensional trajectory representation of the fluid "
+                       "particles; the wall and dummy particles, which never move, are on the "
+                       "solid dimension (positions once, pressure per frame).",
         }
         base.update(attrs)
         for k, v in base.items():
@@ -171,26 +194,27 @@ class TrajectoryWriter:
         ds["time"][k] = t
         ps = particles
         nf = ps.nfluid
-        data = {"x": ps.x, "y": ps.y, "u": ps.u, "v": ps.v, "p": ps.p}
-        rho = ps.rho.copy()
+        data = {"x": ps.x[:nf], "y": ps.y[:nf], "u": ps.u[:nf], "v": ps.v[:nf], "p": ps.p[:nf]}
+        rho = ps.rho[:nf].copy()
         if diag is not None and diag.density is not None:
-            rho[:nf] = diag.density
+            rho[:] = diag.density
         data["rho"] = rho
         if "nu_t" in self.fields:
-            nu = np.zeros(ps.n)
+            nu = np.zeros(nf)
             if diag is not None and diag.nu_t is not None:
-                nu[:nf] = diag.nu_t
+                nu[:] = diag.nu_t
             data["nu_t"] = nu
         for name in self.fields:
             ds[name][k, :] = data[name].astype(np.float32)
-        flags = np.zeros(ps.n, dtype=np.int8)
+        ds["solid_p"][k, :] = ps.p[nf:].astype(np.float32)
+        flags = np.zeros(nf, dtype=np.int8)
         if diag is not None:
             if diag.surface is not None:
-                flags[:nf] |= diag.surface.astype(np.int8)
+                flags |= diag.surface.astype(np.int8)
             if diag.interface is not None:
-                flags[:nf] |= (diag.interface.astype(np.int8) << 1)
+                flags |= (diag.interface.astype(np.int8) << 1)
             if diag.lost is not None:
-                flags[:nf] |= (diag.lost.astype(np.int8) << 2)
+                flags |= (diag.lost.astype(np.int8) << 2)
         ds["flags"][k, :] = flags
         self.frame += 1
         ds.sync()
@@ -211,7 +235,7 @@ class TrajectoryWriter:
 
 
 def open_trajectory(path):
-    """Open a run with xarray, simulated time as float seconds (``decode_times=False``).
+    """Open a run with xarray (time in float seconds, as stored).
 
     Raises ``ValueError`` with one line when the file is not an mfisph trajectory.
     """
@@ -221,7 +245,7 @@ def open_trajectory(path):
     if not p.is_file():
         raise ValueError(f"no such file: {p}")
     try:
-        ds = xr.open_dataset(p, decode_times=False)
+        ds = xr.open_dataset(p)
     except Exception as exc:  # netCDF4/h5 raise many types for corrupt files
         raise ValueError(f"{p}: not a readable NetCDF file ({type(exc).__name__})") from None
     missing = [v for v in ("x", "y", "u", "v", "p", "kind", "fluid") if v not in ds]

@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from mfisph.analysis.measures import column_profile, fluid_mask
+from mfisph.case.particles import Kind
 from mfisph.io.tables import write_rows
 from mfisph.io.trajectory import open_trajectory, partial_path
 from mfisph.studies.reference_data import KOSHIZUKA_OKA_1996, MARTIN_MOYCE_1952
@@ -141,11 +142,12 @@ class DamBreak:
                 label += f" (stopped at T = {T[-1]:.2f})"
             ax.plot(T, Z, lw=1.4, label=label)
             fluid = fluid_mask(ds)
-            walls = (ds["kind"].values == 1) & (ds["y"].values[0] > 0) \
-                & (ds["x"].values[0] > ds["x"].values[0][fluid].max())
+            sx, sy = ds["solid_x"].values, ds["solid_y"].values
+            walls = (ds["solid_kind"].values == Kind.WALL) & (sy > 0) \
+                & (sx > ds["x"].values[0][fluid].max())
             if walls.any():
                 x0 = ds["x"].values[0][fluid].min() - 0.5 * float(ds.attrs["dx"])
-                far = (ds["x"].values[0][walls].min() - 0.5 * float(ds.attrs["dx"]) - x0) / a
+                far = (sx[walls].min() - 0.5 * float(ds.attrs["dx"]) - x0) / a
             ds.close()
         mm, ko = MARTIN_MOYCE_1952, KOSHIZUKA_OKA_1996
         ax.plot(mm["T"], mm["Z"], "ks", mfc="none", ms=6, label="Martin & Moyce (1952)")

@@ -1,15 +1,14 @@
 """The whole DAG at CI resolution: every figure made, every product CF-clean, the notebook
 runs on the outputs, and the SLURM profile resolves the same DAG."""
 
-import json
 import os
-import shutil
 import subprocess
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import cf_findings
 
 ROOT = Path(__file__).resolve().parents[2]
 RES = ROOT / "results" / "ci"
@@ -38,23 +37,23 @@ def test_every_figure(pipeline):
     assert (pipeline / "figures" / "lock_exchange.gif").exists()
 
 
-@pytest.mark.skipif(shutil.which("compliance-checker") is None, reason="no CF checker")
 @pytest.mark.parametrize("kind", ["runs", "front", "profiles", "fields", "energy"])
 def test_cf_compliance_of_every_product_kind(pipeline, kind, tmp_path):
     f = sorted((pipeline / kind).glob("*.nc"))[0]
-    out = tmp_path / "cf.json"
-    subprocess.run(["compliance-checker", "-t", "cf:1.11", "-f", "json", "-o", str(out),
-                    str(f)], capture_output=True, text=True, timeout=600)
-    res = json.loads(out.read_text())["cf:1.11"]
-    failed = [m for m in res.get("high_priorities", []) + res.get("medium_priorities", [])
-              if m["value"][0] < m["value"][1]]
-    if kind == "front":
-        # the checker recognises a timeSeries only by latitude/longitude station coordinates,
-        # which a laboratory tank does not have (the series is located by y = 0, the bed):
-        # it calls the series a point; that one warning is the checker's limit, not the file's
-        failed = [m for m in failed if not (m["name"].startswith("§9.1") and all(
-            "is detected as a point" in msg for msg in m["msgs"]))]
-    assert not failed, [m["name"] + ": " + "; ".join(m["msgs"]) for m in failed]
+    assert cf_findings(f, tmp_path) == []
+
+
+def test_time_selects_by_seconds_with_xarray_defaults(pipeline):
+    """Simulated time is a duration in plain seconds: every file kind opens with xarray's
+    defaults and selects by a float time."""
+    import xarray as xr
+
+    for kind in ("runs", "front", "profiles", "fields"):
+        with xr.open_dataset(sorted((pipeline / kind).glob("*.nc"))[0]) as ds:
+            assert ds["time"].dtype == np.float64, kind
+            times = ds["time"].values
+            want = times[len(times) // 2] + 0.01 * (times[-1] - times[0]) / len(times)
+            assert float(ds.sel(time=want, method="nearest")["time"]) == times[len(times) // 2]
 
 
 def test_notebook_executes_on_ci_outputs(pipeline):
@@ -134,11 +133,11 @@ def test_products_of_all_runs_combine_and_positions_are_coordinates(pipeline):
     import xarray as xr
 
     files = sorted((pipeline / "front").glob("le_*.nc"))
-    ds = xr.open_mfdataset(files, combine="nested", concat_dim="run", decode_times=False)
+    ds = xr.open_mfdataset(files, combine="nested", concat_dim="run")
     assert ds.sizes["run"] == len(files)
     assert sorted(ds["run"].values) == sorted(f.name[:-3] for f in files)
     assert set(ds["turbulence"].values) == {"on", "off"}
     assert ds["dx"].sel(run="le_dx0.04_on") == 0.04
     assert ds["front_x"].dims == ("run", "time")
-    traj = xr.open_dataset(pipeline / "runs" / "le_dx0.04_on.nc", decode_times=False)
+    traj = xr.open_dataset(pipeline / "runs" / "le_dx0.04_on.nc")
     assert "x" in traj.coords and "y" in traj.coords and "x" in traj["u"].coords

@@ -28,7 +28,8 @@ whose last bit at 1 m is 6e-8 m; any change of the scheme moves particles by far
 
 
 def final_state(case, workdir):
-    """Run ``case`` and return its last frame (x, y, u, v, p of every particle)."""
+    """Run ``case`` and return its last frame: x, y, u, v, p of the fluid particles and
+    ``solid_p``, the pressure of the wall and dummy particles."""
     from mfisph import load_scene, run
     from mfisph.io.trajectory import open_trajectory
 
@@ -38,7 +39,8 @@ def final_state(case, workdir):
                                                                t_end=t_end)
     run(sc, out, progress=False, overwrite=True)
     ds = open_trajectory(out)
-    state = {v: ds[v].values[-1].astype(np.float64) for v in ("x", "y", "u", "v", "p")}
+    state = {v: ds[v].values[-1].astype(np.float64)
+             for v in ("x", "y", "u", "v", "p", "solid_p")}
     state["time"] = float(ds["time"].values[-1])
     ds.close()
     return state

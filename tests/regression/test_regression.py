@@ -17,4 +17,5 @@ def test_reproduces_stored_state(case, tmp_path):
                               "regenerate with python tests/regression/cases.py only if the "
                               "change of answer is intended")
     # p is float32 in the file: compare to its resolution
-    np.testing.assert_allclose(now["p"], ref["p"], rtol=1e-6, atol=1e-3)
+    for v in ("p", "solid_p"):
+        np.testing.assert_allclose(now[v], ref[v], rtol=1e-6, atol=1e-3)

@@ -1,12 +1,9 @@
 """The trajectory file follows the data contract and passes a real CF checker."""
 
-import shutil
-import subprocess
-
 import numpy as np
 import pytest
 import xarray as xr
-from conftest import SCENES
+from conftest import SCENES, cf_findings
 
 from mfisph import load_scene, run
 from mfisph.analysis.measures import column_profile, frame_index
@@ -23,7 +20,7 @@ def short_run(tmp_path_factory):
 
 
 def test_contract_variables_and_attributes(short_run):
-    ds = xr.open_dataset(short_run, decode_times=False)
+    ds = xr.open_dataset(short_run)
     for v in ("x", "y", "u", "v", "p", "rho", "nu_t", "fluid", "kind", "flags"):
         assert v in ds, v
     assert ds["x"].dims == ("time", "particle")
@@ -39,19 +36,37 @@ def test_contract_variables_and_attributes(short_run):
     ds.close()
 
 
-@pytest.mark.skipif(shutil.which("compliance-checker") is None, reason="no CF checker")
 def test_cf_checker_passes(short_run, tmp_path):
-    report = tmp_path / "cf.json"
-    subprocess.run(["compliance-checker", "-t", "cf:1.11", "-f", "json", "-o", str(report),
-                    str(short_run)], capture_output=True, text=True, timeout=300)
-    import json
+    assert cf_findings(short_run, tmp_path) == []
 
-    data = json.loads(report.read_text())
-    res = data["cf:1.11"]
-    # no error and no warning (the "normal" criteria: high and medium priorities)
-    high = [m for m in res.get("high_priorities", []) + res.get("medium_priorities", [])
-            if m.get("value", [1, 1])[0] < m.get("value", [1, 1])[1]]
-    assert not high, [m["name"] + ": " + "; ".join(m["msgs"]) for m in high]
+
+def test_time_is_seconds_that_xarray_selects_by_default(short_run):
+    """`ds.sel(time=0.05, method="nearest")` with xarray's defaults: no datetime decoding."""
+    with xr.open_dataset(short_run) as ds:
+        assert ds["time"].dtype == np.float64
+        assert float(ds.sel(time=0.052, method="nearest")["time"]) == pytest.approx(0.05)
+
+
+def test_walls_are_stored_once(short_run):
+    """The wall and dummy particles never move: their positions are on the ``solid``
+    dimension, once, and equal the lattice the run starts from; only their pressure is a
+    per-frame variable. The per-frame variables hold the fluid particles only."""
+    scene = load_scene(SCENES / "lock_exchange.yaml").with_run_options(dx=0.02)
+    ps = build_particles(scene, 0.02, 3)
+    with xr.open_dataset(short_run) as ds:
+        assert ds["solid_x"].dims == ("solid",)
+        assert ds.sizes["particle"] == ps.nfluid
+        assert ds.sizes["solid"] == ps.n - ps.nfluid
+        assert np.array_equal(ds["solid_x"].values, ps.x[ps.nfluid:].astype(np.float32))
+        assert np.array_equal(ds["solid_kind"].values, ps.kind[ps.nfluid:])
+        assert (ds["kind"].values == 0).all()
+        assert ds["solid_p"].dims == ("time", "solid")
+        assert np.isfinite(ds["solid_p"].values).all()
+        # the walls hold the water up: the bed's wall row carries hydrostatic pressure
+        bed = (ds["solid_kind"].values == 1) & (np.abs(ds["solid_x"].values - 0.5) < 0.1) \
+            & (ds["solid_y"].values < 0)
+        p_bed = float(ds["solid_p"].values[-1][bed].mean())
+        assert 0.7 * 1000 * 9.81 * 0.2 < p_bed < 1.4 * 1300 * 9.81 * 0.2
 
 
 def test_open_trajectory_rejects_foreign_files(tmp_path):
@@ -105,7 +120,7 @@ def test_attributes_never_claim_a_setting_that_has_no_effect(short_run):
     continuity source it is not written, while every setting that acts is."""
     from mfisph.defaults import Numerics
 
-    ds = xr.open_dataset(short_run, decode_times=False)
+    ds = xr.open_dataset(short_run)
     num = Numerics()
     assert num.ppe_source == "continuity"
     assert "numerics_compression_only" not in ds.attrs
