@@ -34,4 +34,5 @@ validate:
 gallery:
   dam_break: [0.02]
   standing_wave: [0.04]
+  internal_seiche: [0.02]
   three_layer_rest: [0.04]

@@ -128,3 +128,32 @@ def standing_wave_period(length: float, depth: float, mode: int = 1, g: float = 
     of ``length`` and still-water ``depth`` (m): omega^2 = g k tanh(k d), k = mode pi / L."""
     k = mode * math.pi / length
     return 2.0 * math.pi / math.sqrt(g * k * math.tanh(k * depth))
+
+
+def interfacial_wave_period(length: float, h_lower: float, h_upper: float,
+                            rho_lower: float, rho_upper: float, mode: int = 1,
+                            g: float = G) -> float:
+    """Period (s) of the linear internal seiche of ``mode`` half wavelengths on the interface
+    of two layers (lower: depth ``h_lower`` m, density ``rho_lower`` kg/m3; upper: ``h_upper``,
+    ``rho_upper``, with a free surface on top) in a closed tank of ``length`` m.
+
+    The two-layer dispersion relation with a free surface (Lamb, Hydrodynamics, section 231),
+    with c_i = coth(k h_i), k = mode pi / L,
+
+        omega^4 (rho_l c_l c_u + rho_u) - omega^2 rho_l g k (c_l + c_u)
+            + (rho_l - rho_u) g^2 k^2 = 0,
+
+    has a fast (surface) root and a slow (interfacial) root; this is the slow one. It tends to
+    the rigid-lid value omega^2 = g k (rho_l - rho_u) / (rho_l c_l + rho_u c_u) as
+    rho_u -> rho_l, and to one layer's surface wave as rho_u -> 0."""
+    if not rho_lower > rho_upper >= 0.0:
+        raise ValueError(f"an internal seiche needs rho_lower > rho_upper >= 0, got "
+                         f"{rho_lower} and {rho_upper}")
+    k = mode * math.pi / length
+    cl, cu = 1.0 / math.tanh(k * h_lower), 1.0 / math.tanh(k * h_upper)
+    a = rho_lower * cl * cu + rho_upper
+    b = rho_lower * g * k * (cl + cu)
+    c = (rho_lower - rho_upper) * g * g * k * k
+    # the smaller root of a w^2 - b w + c, written to avoid cancellation
+    w2 = 2.0 * c / (b + math.sqrt(b * b - 4.0 * a * c))
+    return 2.0 * math.pi / math.sqrt(w2)

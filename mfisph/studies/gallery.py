@@ -12,6 +12,10 @@ that diverged is analysed up to where it stopped and says so in its row and lege
   lost per half period there (the scheme's numerical damping: viscous decay at nu = 1e-6 is
   1e-5 per period; a negative loss is energy created), and when the surface signal first
   exceeds 1.5 times its start (a breakdown).
+- ``internal_seiche``: the first interfacial mode of two layers under a free surface (the
+  paper's 1300 / 1000 kg/m3), its period against the two-layer linear theory
+  (:func:`mfisph.theory.interfacial_wave_period`) and its damping, measured as for the
+  standing wave.
 - ``three_layer_rest``: three fluids stably stratified at rest against the exact piecewise-
   linear hydrostatic pressure (:meth:`ThreeLayerRest.exact`), the spurious speed, and how far
   each layer's mean height drifts.
@@ -24,12 +28,12 @@ from pathlib import Path
 
 import numpy as np
 
-from mfisph.analysis.measures import column_profile, fluid_mask
+from mfisph.analysis.measures import column_profile, fluid_mask, heavy_thickness
 from mfisph.case.particles import Kind
 from mfisph.io.tables import write_rows
 from mfisph.io.trajectory import open_trajectory, partial_path
 from mfisph.studies.reference_data import KOSHIZUKA_OKA_1996, MARTIN_MOYCE_1952
-from mfisph.theory import ritter_front, standing_wave_period
+from mfisph.theory import interfacial_wave_period, ritter_front, standing_wave_period
 
 
 def _open(path):
@@ -165,59 +169,56 @@ class DamBreak:
                 "dam break, square column (a = column width)")
 
 
-class StandingWave:
-    """First-mode sloshing: the surface height in the first tenth of the tank minus that in
-    the last tenth (column tops, :func:`mfisph.analysis.measures.column_profile`), its period from
-    the zero crossings and its amplitude per half period."""
+def _oscillation(t, s, theory, periods):
+    """Period and damping of an oscillating signal ``s(t)`` against the ``theory`` period (s).
+
+    Least-squares fit of a damped cosine, s = a exp(-gamma t) cos(2 pi t / T + phi) + c, over
+    the first ``periods`` theory periods (started from the theory: T, gamma = 0, phi = 0): its
+    period T, and the amplitude it loses per half period, 1 - exp(-gamma T / 2) (negative:
+    energy created). A fit, not zero crossings, because a strongly damped signal crosses zero
+    on its particle noise once its amplitude has gone. Also the first time |s - c| exceeds 1.5
+    times its start (a breakdown; NaN if never)."""
+    from scipy.optimize import curve_fit
+
+    win = t <= periods * theory
+    tw, sw = t[win], s[win]
+    c0 = float(sw.mean())
+
+    def model(tt, a, gamma, period, phi, c):
+        return a * np.exp(-gamma * tt) * np.cos(2 * np.pi * tt / period + phi) + c
+
+    try:
+        (a, gamma, period, phi, c), _ = curve_fit(
+            model, tw, sw, p0=[float(sw[0]) - c0, 0.0, theory, 0.0, c0], maxfev=20000)
+        period = abs(float(period))
+        loss = float(1.0 - np.exp(-gamma * period / 2.0))
+    except (RuntimeError, ValueError):  # no oscillation to fit
+        period, loss, c = np.nan, np.nan, c0
+    dev = np.abs(s - c)
+    bad = np.flatnonzero(dev > 1.5 * dev[0])
+    return {"period_s": period, "theory_period_s": theory,
+            "period_error": period / theory - 1.0, "amplitude_loss_per_half_period": loss,
+            "breakdown_t_s": float(t[bad[0]]) if bad.size else np.nan}
+
+
+class _Oscillation:
+    """A gallery case that measures one oscillating signal against a linear-theory period.
+    Subclasses give ``case``, ``title``, ``ylabel`` and ``series(ds) -> (t, signal, theory
+    period, dict of the geometry)``."""
 
     tolerance = 0.03
     """Relative period error that counts as agreement."""
-
-    @staticmethod
-    def series(ds):
-        dx = float(ds.attrs["dx"])
-        m, lost = _fluid(ds)
-        x0 = ds["x"].values[0][m]
-        lo, hi = float(x0.min()) - 0.5 * dx, float(x0.max()) + 0.5 * dx
-        length = hi - lo
-        edges = np.array([lo, lo + 0.1 * length, hi - 0.1 * length, hi])
-        sig = []
-        for k in range(ds.sizes["time"]):
-            keep = m.copy()
-            keep[m] = ~lost[k]
-            top = column_profile(ds["x"].values[k], ds["y"].values[k], keep, edges, dx)
-            sig.append(top[0] - top[2])
-        top0 = column_profile(ds["x"].values[0], ds["y"].values[0], m,
-                              np.linspace(lo, hi, 21), dx)
-        return ds["time"].values, np.asarray(sig), length, float(np.mean(top0))
-
     periods = 2.25
     """The period and the damping are measured over this many theory periods."""
 
     def row(self, path) -> dict:
         ds, finished, failure = _open(path)
-        t, s, length, depth = self.series(ds)
-        theory = standing_wave_period(length, depth)
-        s = s - s[t <= theory].mean()
-        bad = np.flatnonzero(np.abs(s) > 1.5 * abs(s[0]))
-        breakdown = float(t[bad[0]]) if bad.size else np.nan
-        win = t <= self.periods * theory
-        tw, sw = t[win], s[win]
-        i = np.flatnonzero(np.sign(sw[1:]) != np.sign(sw[:-1]))
-        zc = tw[i] - sw[i] * (tw[i + 1] - tw[i]) / (sw[i + 1] - sw[i])
-        period = float(2 * np.mean(np.diff(zc))) if len(zc) > 1 else np.nan
-        amp = [float(np.abs(sw[(tw >= zc[j]) & (tw < zc[j + 1])]).max())
-               for j in range(len(zc) - 1)]
-        loss = (float(1 - (amp[-1] / amp[0]) ** (1.0 / (len(amp) - 1))) if len(amp) > 1
-                else np.nan)
-        row = _run_row("standing_wave", path, ds, finished, failure) | {
-               "t_reached": float(t[-1]),
-               "length_m": length, "depth_m": depth, "period_s": period,
-               "theory_period_s": theory, "period_error": period / theory - 1.0,
-               "amplitude_loss_per_half_period": loss,
-               "breakdown_t_s": breakdown}
+        t, s, theory, geometry = self.series(ds)
+        row = (_run_row(self.case, path, ds, finished, failure)
+               | {"t_reached": float(t[-1])} | geometry
+               | _oscillation(t, s, theory, self.periods))
         row["agrees"] = bool(finished and abs(row["period_error"]) <= self.tolerance
-                             and not np.isfinite(breakdown))
+                             and not np.isfinite(row["breakdown_t_s"]))
         ds.close()
         return row
 
@@ -236,20 +237,89 @@ class StandingWave:
         theory = None
         for p in _coarse_first(paths):
             ds, finished, failure = _open(p)
-            t, s, length, depth = self.series(ds)
-            theory = standing_wave_period(length, depth)
+            t, s, theory, _ = self.series(ds)
+            s = s - s[t <= self.periods * theory].mean()
             label = f"mfisph, dx = {float(ds.attrs['dx']):g} m"
             if not finished:
                 label += f" (diverged at t = {t[-1]:.2f} s)"
             ax.plot(t / theory, s, lw=1.2, label=label)
-            a0 = s[0] - np.mean(s)
+            a0 = s[0]
             ds.close()
         if theory is not None:
             tt = np.linspace(0, ax.get_xlim()[1], 400)
             ax.plot(tt, a0 * np.cos(2 * np.pi * tt), "k--", lw=0.8,
                     label=f"linear theory, period {theory:.3f} s")
-        _finish(fig, ax, out, r"$t / T_{\mathrm{theory}}$",
-                r"$\eta_{\mathrm{left}} - \eta_{\mathrm{right}}$ (m)", "standing wave, first mode")
+            ax.axvspan(0, self.periods, color="0.93", zorder=0, label="measured window")
+        _finish(fig, ax, out, r"$t / T_{\mathrm{theory}}$", self.ylabel, self.title)
+
+
+class StandingWave(_Oscillation):
+    """First-mode sloshing: the surface height in the first tenth of the tank minus that in
+    the last tenth (column tops, :func:`mfisph.analysis.measures.column_profile`)."""
+
+    case = "standing_wave"
+    title = "standing wave, first mode"
+    ylabel = r"$\eta_{\mathrm{left}} - \eta_{\mathrm{right}}$ (m)"
+
+    @staticmethod
+    def series(ds):
+        dx = float(ds.attrs["dx"])
+        m, lost = _fluid(ds)
+        x0 = ds["x"].values[0][m]
+        lo, hi = float(x0.min()) - 0.5 * dx, float(x0.max()) + 0.5 * dx
+        length = hi - lo
+        edges = np.array([lo, lo + 0.1 * length, hi - 0.1 * length, hi])
+        sig = []
+        for k in range(ds.sizes["time"]):
+            keep = m.copy()
+            keep[m] = ~lost[k]
+            top = column_profile(ds["x"].values[k], ds["y"].values[k], keep, edges, dx)
+            sig.append(top[0] - top[2])
+        top0 = column_profile(ds["x"].values[0], ds["y"].values[0], m,
+                              np.linspace(lo, hi, 21), dx)
+        depth = float(np.mean(top0))
+        return (ds["time"].values, np.asarray(sig), standing_wave_period(length, depth),
+                {"length_m": length, "depth_m": depth})
+
+
+class InternalSeiche(_Oscillation):
+    """First interfacial mode of two layers under a free surface: the amplitude of the
+    cos(pi x / L) mode of the heavy layer's thickness (its particles' area per bin of 2 dx,
+    :func:`mfisph.analysis.measures.heavy_thickness`, which a stray heavy particle in the light
+    layer does not distort; projected on the mode, which filters the particle-scale noise),
+    against :func:`mfisph.theory.interfacial_wave_period`."""
+
+    case = "internal_seiche"
+    title = "internal seiche, first interfacial mode"
+    ylabel = r"interface mode amplitude $a_1$ (m)"
+
+    @staticmethod
+    def series(ds):
+        dx = float(ds.attrs["dx"])
+        m, lost = _fluid(ds)
+        fl = ds["fluid"].values[m]
+        dens = np.atleast_1d(ds.attrs["fluid_densities"]).astype(float)
+        heavy = int(np.argmax(dens))
+        light = int(np.argmin(dens))
+        x0 = ds["x"].values[0][m]
+        lo, hi = float(x0.min()) - 0.5 * dx, float(x0.max()) + 0.5 * dx
+        length = hi - lo
+        edges = np.linspace(lo, hi, max(int(round(length / (2 * dx))), 4) + 1)
+        mode = np.cos(np.pi * (0.5 * (edges[1:] + edges[:-1]) - lo) / length)
+        sig = []
+        for k in range(ds.sizes["time"]):
+            keep = ~lost[k]
+            thick = heavy_thickness(ds["x"].values[k][m][keep], ds["y"].values[k][m][keep],
+                                    fl[keep], np.zeros(int(keep.sum()), dtype=np.int8), heavy,
+                                    edges, dx)
+            sig.append(2.0 * np.mean((thick - thick.mean()) * mode))
+        h_lower = float(np.count_nonzero(fl == heavy)) * dx * dx / length
+        h_upper = float(np.count_nonzero(fl == light)) * dx * dx / length
+        theory = interfacial_wave_period(length, h_lower, h_upper, float(dens[heavy]),
+                                         float(dens[light]))
+        return (ds["time"].values, np.asarray(sig), theory,
+                {"length_m": length, "h_lower_m": h_lower, "h_upper_m": h_upper,
+                 "rho_lower": float(dens[heavy]), "rho_upper": float(dens[light])})
 
 
 class ThreeLayerRest:
@@ -365,7 +435,7 @@ class ThreeLayerRest:
 
 
 CASES = {"dam_break": DamBreak(), "standing_wave": StandingWave(),
-         "three_layer_rest": ThreeLayerRest()}
+         "internal_seiche": InternalSeiche(), "three_layer_rest": ThreeLayerRest()}
 
 
 def case_of(path) -> str:

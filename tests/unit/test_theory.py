@@ -47,3 +47,22 @@ def test_dense_front_outruns_light_front_and_thins_with_density_ratio():
 def test_bad_input_raises(args):
     with pytest.raises(ValueError):
         lock_exchange_fronts(*args)
+
+
+def test_interfacial_wave_has_its_two_known_limits():
+    """No upper fluid: the lower layer's own surface wave. A small density step: the rigid-lid
+    interfacial wave omega^2 = g k (rho_l - rho_u) / (rho_l coth k h_l + rho_u coth k h_u), to
+    the order of the step."""
+    from mfisph.theory import interfacial_wave_period, standing_wave_period
+
+    assert interfacial_wave_period(1.0, 0.2, 0.3, 1000.0, 0.0) == pytest.approx(
+        standing_wave_period(1.0, 0.2), rel=1e-12)
+    k, hl, hu, rl, ru = math.pi / 0.5, 0.15, 0.1, 1001.0, 1000.0
+    lid = 2 * math.pi / math.sqrt(9.81 * k * (rl - ru) / (rl / math.tanh(k * hl)
+                                                         + ru / math.tanh(k * hu)))
+    assert interfacial_wave_period(0.5, hl, hu, rl, ru) == pytest.approx(lid, rel=1e-3)
+    # under a free surface the interface oscillates a little slower than under a lid
+    assert interfacial_wave_period(0.5, hl, hu, 1300.0, 1000.0) > 2 * math.pi / math.sqrt(
+        9.81 * k * 300.0 / (1300.0 / math.tanh(k * hl) + 1000.0 / math.tanh(k * hu)))
+    with pytest.raises(ValueError, match="rho_lower > rho_upper"):
+        interfacial_wave_period(0.5, hl, hu, 1000.0, 1000.0)

@@ -54,6 +54,7 @@ properties:
     properties:
       dam_break: {type: array, items: {type: number, exclusiveMinimum: 0}}
       standing_wave: {type: array, items: {type: number, exclusiveMinimum: 0}}
+      internal_seiche: {type: array, items: {type: number, exclusiveMinimum: 0}}
       three_layer_rest: {type: array, items: {type: number, exclusiveMinimum: 0}}
   figures:
     type: object
