@@ -175,7 +175,8 @@ def _oscillation(t, s, theory, periods):
     Least-squares fit of a damped cosine, s = a exp(-gamma t) cos(2 pi t / T + phi) + c, over
     the first ``periods`` theory periods (started from the theory: T, gamma = 0, phi = 0): its
     period T, and the amplitude it loses per half period, 1 - exp(-gamma T / 2) (negative:
-    energy created). A fit, not zero crossings, because a strongly damped signal crosses zero
+    energy created); NaN for both when the fit finds no oscillation within a factor 2 of the
+    theory period. A fit, not zero crossings, because a strongly damped signal crosses zero
     on its particle noise once its amplitude has gone. Also the first time |s - c| exceeds 1.5
     times its start (a breakdown; NaN if never)."""
     from scipy.optimize import curve_fit
@@ -194,6 +195,8 @@ def _oscillation(t, s, theory, periods):
         loss = float(1.0 - np.exp(-gamma * period / 2.0))
     except (RuntimeError, ValueError):  # no oscillation to fit
         period, loss, c = np.nan, np.nan, c0
+    if not (0.5 * theory < period < 2.0 * theory and -1.0 < loss < 1.0):
+        period, loss = np.nan, np.nan  # the fit found no oscillation near the theory's
     dev = np.abs(s - c)
     bad = np.flatnonzero(dev > 1.5 * dev[0])
     return {"period_s": period, "theory_period_s": theory,
@@ -208,6 +211,9 @@ class _Oscillation:
 
     tolerance = 0.03
     """Relative period error that counts as agreement."""
+    damping_tolerance = 0.05
+    """Amplitude lost per half period that counts as agreement (viscous decay of these
+    cases is below 1e-4: what is lost is the scheme's)."""
     periods = 2.25
     """The period and the damping are measured over this many theory periods."""
 
@@ -218,6 +224,8 @@ class _Oscillation:
                | {"t_reached": float(t[-1])} | geometry
                | _oscillation(t, s, theory, self.periods))
         row["agrees"] = bool(finished and abs(row["period_error"]) <= self.tolerance
+                             and abs(row["amplitude_loss_per_half_period"])
+                             <= self.damping_tolerance
                              and not np.isfinite(row["breakdown_t_s"]))
         ds.close()
         return row
