@@ -35,4 +35,5 @@ gallery:
   dam_break: [0.02]
   standing_wave: [0.04]
   internal_seiche: [0.02]
+  rayleigh_taylor: [0.04]
   three_layer_rest: [0.04]

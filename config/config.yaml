@@ -48,4 +48,5 @@ gallery:
   dam_break: [0.02, 0.01, 0.005]
   standing_wave: [0.02, 0.01]
   internal_seiche: [0.01, 0.005]
+  rayleigh_taylor: [0.02, 0.01]
   three_layer_rest: [0.02, 0.01]

@@ -157,3 +157,18 @@ def interfacial_wave_period(length: float, h_lower: float, h_upper: float,
     # the smaller root of a w^2 - b w + c, written to avoid cancellation
     w2 = 2.0 * c / (b + math.sqrt(b * b - 4.0 * a * c))
     return 2.0 * math.pi / math.sqrt(w2)
+
+
+def rayleigh_taylor_growth_rate(rho_heavy: float, rho_light: float, wavenumber: float,
+                                nu: float = 0.0, g: float = G) -> float:
+    """Linear growth rate (1/s) of a Rayleigh-Taylor perturbation of ``wavenumber`` k (1/m)
+    with both fluids of kinematic viscosity ``nu`` (m2/s): n = sqrt(A g k + nu^2 k^4) - nu k^2,
+    A = (rho_h - rho_l)/(rho_h + rho_l) the Atwood number (Chandrasekhar 1961, chapter X, the
+    equal-kinematic-viscosity approximation; sqrt(A g k) when inviscid). A perturbation of
+    amplitude a0 released at rest grows as a0 cosh(n t) while k a stays small."""
+    if not rho_heavy > rho_light > 0.0:
+        raise ValueError(f"Rayleigh-Taylor needs rho_heavy > rho_light > 0, got {rho_heavy} "
+                         f"and {rho_light}")
+    atwood = (rho_heavy - rho_light) / (rho_heavy + rho_light)
+    k2 = wavenumber * wavenumber
+    return math.sqrt(atwood * g * wavenumber + nu * nu * k2 * k2) - nu * k2

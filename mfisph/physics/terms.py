@@ -57,6 +57,15 @@ class FreeSurface:
         surface[ps.kind == KIND_DUMMY] = False
         return surface
 
+    @staticmethod
+    def compatible(source, ps):
+        """The free surface absorbs any net compression: the source as it is."""
+        return source
+
+    @staticmethod
+    def gauge(p, ps):
+        """P = 0 on the free surface is the gauge: nothing to do."""
+
     def state_dict(self) -> dict:
         return {"ballistic": self.ballistic if self.ballistic is not None
                 else np.zeros(0, dtype=bool)}
@@ -76,6 +85,31 @@ class PinnedLevel:
         surface = np.zeros(ps.n, dtype=bool)
         surface[int(np.argmax(np.where(is_fluid, ps.y, -np.inf)))] = True
         return surface
+
+    @staticmethod
+    def compatible(source, ps):
+        """The source less its volume-weighted mean over the PPE's unknowns (fluid and wall
+        particles), 1/s^2. With no free surface the PPE is a pure-Neumann problem, solvable
+        only when the volume integral of its source vanishes (the eq-12 Laplacian times the
+        particle volume is symmetric, so its left null vector is the volumes). The pinned
+        particle fixes the level only; without this, it would absorb the net compression a
+        closed box cannot satisfy -- the continuity source's density noise -- as a point
+        sink, and the pressure level and the flow towards the pin grow every step (the
+        Rayleigh-Taylor box diverged at t = 0.93 s that way)."""
+        rows = ps.kind != KIND_DUMMY
+        w = ps.vol[rows]
+        out = source.copy()
+        out[rows] -= float(np.sum(w * source[rows])) / float(np.sum(w))
+        return out
+
+    @staticmethod
+    def gauge(p, ps):
+        """Shift the solved pressure so that its minimum over the fluid and wall particles is
+        0 (Pa): in a closed box only pressure differences act, and the pinned particle's
+        P = 0 is an arbitrary level that the particle noise can put above its neighbours'
+        pressure; a pressure floor would then clamp a whole region of a valid solution."""
+        rows = ps.kind != KIND_DUMMY
+        p[rows] -= float(p[rows].min())
 
     def state_dict(self) -> dict:
         return {"ballistic": np.zeros(0, dtype=bool)}

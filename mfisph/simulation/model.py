@@ -216,11 +216,12 @@ class Model:
         """The unified PPE (eq 7, 12) on fluid and wall particles, P = 0 on the surface."""
         ps = self.particles
         t0 = time.perf_counter()
-        source = self.source.rhs(ps, nb, geom, n_star, dt)
+        source = self.surface.compatible(self.source.rhs(ps, nb, geom, n_star, dt), ps)
         system = self.ppe.assemble(ps, nb, geom, surface, source)
         t1 = time.perf_counter()
         self.timers["ppe_assembly"] += t1 - t0
         sol = self.ppe.solve(ps, system, surface, self.steps_done)
+        self.surface.gauge(ps.p, ps)
         self.floor.apply(ps.p, nb, surface)
         self.ppe.mirror_dummies(ps)
         self.timers["ppe_solve"] += time.perf_counter() - t1

@@ -16,6 +16,8 @@ that diverged is analysed up to where it stopped and says so in its row and lege
   paper's 1300 / 1000 kg/m3), its period against the two-layer linear theory
   (:func:`mfisph.theory.interfacial_wave_period`) and its damping, measured as for the
   standing wave.
+- ``rayleigh_taylor``: heavy over light in a closed box (no free surface, the pressure level
+  pinned): the early growth against linear theory, spike and bubble positions to t = 5 s.
 - ``three_layer_rest``: three fluids stably stratified at rest against the exact piecewise-
   linear hydrostatic pressure (:meth:`ThreeLayerRest.exact`), the spurious speed, and how far
   each layer's mean height drifts.
@@ -33,7 +35,12 @@ from mfisph.case.particles import Kind
 from mfisph.io.tables import write_rows
 from mfisph.io.trajectory import open_trajectory, partial_path
 from mfisph.studies.reference_data import KOSHIZUKA_OKA_1996, MARTIN_MOYCE_1952
-from mfisph.theory import interfacial_wave_period, ritter_front, standing_wave_period
+from mfisph.theory import (
+    interfacial_wave_period,
+    rayleigh_taylor_growth_rate,
+    ritter_front,
+    standing_wave_period,
+)
 
 
 def _open(path):
@@ -442,8 +449,126 @@ class ThreeLayerRest:
         save(fig, out, pdf=False)
 
 
+class RayleighTaylor:
+    """Heavy over light in a closed box: the spike (the lowest heavy particle) and the bubble
+    (the highest light particle) against time, and the early growth of their half distance
+    a(t) against linear theory from rest, a0 cosh(n t)
+    (:func:`mfisph.theory.rayleigh_taylor_growth_rate`, one wavelength across the box)."""
+
+    linear_window = 0.5
+    """s: while k a < 1.1 (a0 = 0.15 m gives k a0 = 0.94), the growth is compared with linear
+    theory; later it saturates below it, as it must."""
+    tolerance = 0.05
+    """Largest relative difference of a(t) from a0 cosh(n t) in the linear window that counts
+    as agreement."""
+    times = (1.0, 2.0, 3.0, 4.0, 5.0)
+    """s: the spike and bubble positions the table reports (Grenier et al. 2009 and Hu & Adams
+    2007 plot these runs to t = 5)."""
+
+    @staticmethod
+    def series(ds):
+        """t, spike y, bubble y (m), the growth rate n (1/s), the box width (m)."""
+        m, lost = _fluid(ds)
+        fl = ds["fluid"].values[m]
+        dens = np.atleast_1d(ds.attrs["fluid_densities"]).astype(float)
+        nu = float(np.max(np.atleast_1d(ds.attrs["fluid_viscosities"])))
+        heavy, light = int(np.argmax(dens)), int(np.argmin(dens))
+        dx = float(ds.attrs["dx"])
+        x0 = ds["x"].values[0][m]
+        width = float(x0.max() - x0.min()) + dx
+        g = float(np.hypot(*np.atleast_1d(ds.attrs["gravity"]).astype(float)))
+        ys = ds["y"].values[:, m]
+        spike = np.array([ys[k][(fl == heavy) & ~lost[k]].min() for k in range(ys.shape[0])])
+        bubble = np.array([ys[k][(fl == light) & ~lost[k]].max() for k in range(ys.shape[0])])
+        n = rayleigh_taylor_growth_rate(float(dens[heavy]), float(dens[light]),
+                                        2 * np.pi / width, nu, g)
+        return ds["time"].values, spike, bubble, n, width
+
+    def row(self, path) -> dict:
+        ds, finished, failure = _open(path)
+        t, spike, bubble, n, width = self.series(ds)
+        a = 0.5 * (bubble - spike)
+        win = t <= self.linear_window + 1e-9
+        err = a[win] / (a[0] * np.cosh(n * t[win])) - 1.0
+        at = [(s, int(np.argmin(np.abs(t - s)))) for s in self.times if s <= t[-1] + 1e-9]
+        row = _run_row("rayleigh_taylor", path, ds, finished, failure) | {
+               "t_reached": float(t[-1]), "width_m": width, "growth_rate_theory": n,
+               "early_growth_error": float(np.abs(err).max()),
+               "spike_y": "; ".join(f"t={s:g}: {spike[k]:.3f}" for s, k in at),
+               "bubble_y": "; ".join(f"t={s:g}: {bubble[k]:.3f}" for s, k in at)}
+        row["agrees"] = bool(finished and row["n_lost_particles"] == 0
+                             and row["early_growth_error"] <= self.tolerance)
+        ds.close()
+        return row
+
+    @staticmethod
+    def summary(row) -> str:
+        return (f"early growth within {100 * row['early_growth_error']:.1f} % of linear theory "
+                f"(n = {row['growth_rate_theory']:.3f} 1/s); spike y {row['spike_y']}; "
+                f"bubble y {row['bubble_y']}")
+
+    def plot(self, paths, out):
+        import matplotlib.pyplot as plt
+
+        from mfisph.analysis.figures import FLUID_COLOURS, save
+
+        ordered = _coarse_first(paths)
+        fig = plt.figure(figsize=(10.0, 4.4))
+        grid = fig.add_gridspec(1, 7, width_ratios=[2.6, 0.25] + [1] * 5)
+        ax = fig.add_subplot(grid[0, 0])
+        for p in ordered:
+            ds, finished, _ = _open(p)
+            t, spike, bubble, n, _ = self.series(ds)
+            label = f"dx = {float(ds.attrs['dx']):g} m"
+            if not finished:
+                label += f" (stopped at t = {t[-1]:.2f} s)"
+            line, = ax.plot(t, spike, lw=1.3, label=f"spike, {label}")
+            ax.plot(t, bubble, lw=1.3, ls="--", color=line.get_color(),
+                    label=f"bubble, {label}")
+            ds.close()
+        mid, a0 = 0.5 * (spike[0] + bubble[0]), 0.5 * (bubble[0] - spike[0])
+        tt = np.linspace(0.0, 2.0, 100)
+        ax.plot(tt, mid - a0 * np.cosh(n * tt), "k:", lw=1.0,
+                label=rf"linear theory, $n$ = {n:.2f} 1/s")
+        ax.plot(tt, mid + a0 * np.cosh(n * tt), "k:", lw=1.0)
+        ax.axvspan(0, self.linear_window, color="0.92", zorder=0, label="compared window")
+        ax.set_ylim(0.0, 2.0)
+        ax.set_xlabel("t (s)")
+        ax.set_ylabel("y (m)")
+        ax.set_title("(a) spike and bubble", fontsize=9)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=6, loc="lower left")
+        ds, _, _ = _open(ordered[-1])
+        finest = float(ds.attrs["dx"])
+        m = fluid_mask(ds)
+        fl = ds["fluid"].values[m]
+        for i, s in enumerate(self.times):
+            bx = fig.add_subplot(grid[0, 2 + i])
+            k = int(np.argmin(np.abs(ds["time"].values - s)))
+            bx.scatter(ds["x"].values[k][m], ds["y"].values[k][m], s=0.4, lw=0,
+                       c=[FLUID_COLOURS[int(f) % len(FLUID_COLOURS)] for f in fl])
+            bx.set_aspect("equal")
+            bx.set_xlim(0, 1)
+            bx.set_ylim(0, 2)
+            bx.set_xticks([])
+            bx.set_yticks([])
+            bx.set_title(f"({chr(98 + i)}) t = {float(ds['time'].values[k]):g} s", fontsize=8)
+        names = str(ds.attrs.get("fluid_names", "")).split(", ")
+        bx.legend(handles=[plt.Line2D([], [], ls="", marker="o", ms=4,
+                                      color=FLUID_COLOURS[f % len(FLUID_COLOURS)],
+                                      label=names[f] if f < len(names) else f"fluid {f}")
+                           for f in np.unique(fl)], fontsize=7, loc="upper left",
+                  bbox_to_anchor=(1.02, 1.0))
+        ds.close()
+        fig.suptitle("Rayleigh-Taylor, 1800 over 1000 kg/m$^3$, g = 1 m/s$^2$, Re = 420 "
+                     f"(snapshots at dx = {finest:g} m)", fontsize=9)
+        fig.tight_layout()
+        save(fig, out, pdf=False)
+
+
 CASES = {"dam_break": DamBreak(), "standing_wave": StandingWave(),
-         "internal_seiche": InternalSeiche(), "three_layer_rest": ThreeLayerRest()}
+         "internal_seiche": InternalSeiche(), "rayleigh_taylor": RayleighTaylor(),
+         "three_layer_rest": ThreeLayerRest()}
 
 
 def case_of(path) -> str:

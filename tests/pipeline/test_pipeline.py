@@ -98,7 +98,8 @@ def test_gallery_table_and_figures(pipeline):
 
     with open(pipeline / "gallery" / "gallery.csv") as fh:
         rows = {r["case"]: r for r in csv.DictReader(fh)}
-    assert set(rows) == {"dam_break", "standing_wave", "internal_seiche", "three_layer_rest"}
+    assert set(rows) == {"dam_break", "standing_wave", "internal_seiche", "rayleigh_taylor",
+                         "three_layer_rest"}
     assert np.isfinite(float(rows["three_layer_rest"]["pressure_error"]))
     assert rows["dam_break"]["finished"] == "True"
     assert "T=2.547" in rows["dam_break"]["errors_at_T"]

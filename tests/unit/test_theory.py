@@ -66,3 +66,18 @@ def test_interfacial_wave_has_its_two_known_limits():
         9.81 * k * 300.0 / (1300.0 / math.tanh(k * hl) + 1000.0 / math.tanh(k * hu)))
     with pytest.raises(ValueError, match="rho_lower > rho_upper"):
         interfacial_wave_period(0.5, hl, hu, 1000.0, 1000.0)
+
+
+def test_rayleigh_taylor_rate_is_the_atwood_rate_less_viscosity():
+    from mfisph.theory import rayleigh_taylor_growth_rate
+
+    k = 2 * math.pi
+    # references.md section 4: A = 0.286, sqrt(A g k) = 1.34 1/s for the 1.8 / 1.0 box
+    assert rayleigh_taylor_growth_rate(1.8, 1.0, k, 0.0, g=1.0) == pytest.approx(1.34, abs=5e-3)
+    slow = rayleigh_taylor_growth_rate(1.8, 1.0, k, 0.00235, g=1.0)
+    assert 1.2 < slow < 1.34
+    # viscosity damps short waves hardest: the rate has a maximum in k
+    rates = [rayleigh_taylor_growth_rate(1.8, 1.0, kk, 0.01, g=1.0) for kk in (1, 10, 100)]
+    assert rates[1] > rates[0] and rates[1] > rates[2]
+    with pytest.raises(ValueError, match="rho_heavy > rho_light"):
+        rayleigh_taylor_growth_rate(1.0, 1.8, k)

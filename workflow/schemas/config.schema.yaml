@@ -55,6 +55,7 @@ properties:
       dam_break: {type: array, items: {type: number, exclusiveMinimum: 0}}
       standing_wave: {type: array, items: {type: number, exclusiveMinimum: 0}}
       internal_seiche: {type: array, items: {type: number, exclusiveMinimum: 0}}
+      rayleigh_taylor: {type: array, items: {type: number, exclusiveMinimum: 0}}
       three_layer_rest: {type: array, items: {type: number, exclusiveMinimum: 0}}
   figures:
     type: object

@@ -158,3 +158,26 @@ def test_shifting_never_moves_a_particle_across_a_fluid_interface():
     gC = (np.sum(ps.vol[nbr[k]] * geom[3][k] * geom[0][k]),
           np.sum(ps.vol[nbr[k]] * geom[3][k] * geom[1][k]))
     assert sx[a] == pytest.approx(-1e-3 * gC[0]) and sy[a] == pytest.approx(-1e-3 * gC[1])
+
+
+def test_pinned_level_makes_the_closed_box_source_compatible_and_gauges_the_pressure():
+    """With no free surface the PPE is a Neumann problem: its source must integrate to zero
+    over the unknowns (the pinned particle would otherwise be a point sink), and the level of
+    the solved pressure is free, so it is set with the minimum at 0 (no floor can bite)."""
+    from types import SimpleNamespace
+
+    from mfisph.case.particles import Kind
+    from mfisph.physics.terms import FreeSurface, PinnedLevel
+
+    kind = np.array([Kind.FLUID] * 4 + [Kind.WALL, Kind.DUMMY])
+    ps = SimpleNamespace(kind=kind, vol=np.array([1.0, 1.0, 2.0, 1.0, 1.0, 1.0]))
+    src = np.array([3.0, -1.0, 2.0, 0.5, 1.0, 7.0])
+    out = PinnedLevel.compatible(src, ps)
+    rows = kind != Kind.DUMMY
+    assert np.sum(ps.vol[rows] * out[rows]) == pytest.approx(0.0, abs=1e-12)
+    assert np.allclose(np.diff(out[rows]), np.diff(src[rows]))  # a shift, nothing else
+    assert out[5] == src[5]
+    p = np.array([5.0, -2.0, 3.0, 1.0, 0.5, -9.0])
+    PinnedLevel.gauge(p, ps)
+    assert p[rows].min() == 0.0 and p[0] == 7.0 and p[5] == -9.0
+    assert FreeSurface.compatible(src, ps) is src
