@@ -200,7 +200,7 @@ def _oscillation(t, s, theory, periods):
             model, tw, sw, p0=[float(sw[0]) - c0, 0.0, theory, 0.0, c0], maxfev=20000)
         period = abs(float(period))
         loss = float(1.0 - np.exp(-gamma * period / 2.0))
-    except (RuntimeError, ValueError):  # no oscillation to fit
+    except (RuntimeError, ValueError, TypeError):  # no oscillation, or too few frames
         period, loss, c = np.nan, np.nan, c0
     if not (0.5 * theory < period < 2.0 * theory and -1.0 < loss < 1.0):
         period, loss = np.nan, np.nan  # the fit found no oscillation near the theory's
