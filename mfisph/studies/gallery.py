@@ -68,6 +68,16 @@ def _fluid(ds):
     return m, np.zeros((ds.sizes["time"], int(m.sum())), dtype=bool)
 
 
+def _span(ds):
+    """(dx, fluid mask, lost flags, left end, length) of the fluid's starting lattice, m: its
+    cells' outer faces, x_min - dx/2 to x_max + dx/2."""
+    dx = float(ds.attrs["dx"])
+    m, lost = _fluid(ds)
+    x0 = ds["x"].values[0][m]
+    lo = float(x0.min()) - 0.5 * dx
+    return dx, m, lost, lo, float(x0.max()) + 0.5 * dx - lo
+
+
 def _run_row(case, path, ds, finished, failure) -> dict:
     """The table columns every case has: which run, how it ended, what it lost and cost."""
     return {"case": case, "run": Path(path).stem, "dx": float(ds.attrs["dx"]),
@@ -278,11 +288,8 @@ class StandingWave(_Oscillation):
 
     @staticmethod
     def series(ds):
-        dx = float(ds.attrs["dx"])
-        m, lost = _fluid(ds)
-        x0 = ds["x"].values[0][m]
-        lo, hi = float(x0.min()) - 0.5 * dx, float(x0.max()) + 0.5 * dx
-        length = hi - lo
+        dx, m, lost, lo, length = _span(ds)
+        hi = lo + length
         edges = np.array([lo, lo + 0.1 * length, hi - 0.1 * length, hi])
         sig = []
         for k in range(ds.sizes["time"]):
@@ -310,16 +317,12 @@ class InternalSeiche(_Oscillation):
 
     @staticmethod
     def series(ds):
-        dx = float(ds.attrs["dx"])
-        m, lost = _fluid(ds)
+        dx, m, lost, lo, length = _span(ds)
         fl = ds["fluid"].values[m]
         dens = np.atleast_1d(ds.attrs["fluid_densities"]).astype(float)
         heavy = int(np.argmax(dens))
         light = int(np.argmin(dens))
-        x0 = ds["x"].values[0][m]
-        lo, hi = float(x0.min()) - 0.5 * dx, float(x0.max()) + 0.5 * dx
-        length = hi - lo
-        edges = np.linspace(lo, hi, max(int(round(length / (2 * dx))), 4) + 1)
+        edges = np.linspace(lo, lo + length, max(int(round(length / (2 * dx))), 4) + 1)
         mode = np.cos(np.pi * (0.5 * (edges[1:] + edges[:-1]) - lo) / length)
         sig = []
         for k in range(ds.sizes["time"]):
@@ -468,14 +471,11 @@ class RayleighTaylor:
     @staticmethod
     def series(ds):
         """t, spike y, bubble y (m), the growth rate n (1/s), the box width (m)."""
-        m, lost = _fluid(ds)
+        _, m, lost, _, width = _span(ds)
         fl = ds["fluid"].values[m]
         dens = np.atleast_1d(ds.attrs["fluid_densities"]).astype(float)
         nu = float(np.max(np.atleast_1d(ds.attrs["fluid_viscosities"])))
         heavy, light = int(np.argmax(dens)), int(np.argmin(dens))
-        dx = float(ds.attrs["dx"])
-        x0 = ds["x"].values[0][m]
-        width = float(x0.max() - x0.min()) + dx
         g = float(np.hypot(*np.atleast_1d(ds.attrs["gravity"]).astype(float)))
         ys = ds["y"].values[:, m]
         spike = np.array([ys[k][(fl == heavy) & ~lost[k]].min() for k in range(ys.shape[0])])
