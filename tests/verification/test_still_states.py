@@ -87,3 +87,34 @@ def test_stratified_spurious_velocity_small(strat):
     fl = strat["fluid"].values[m]
     y_heavy = strat["y"].values[-1, m][fl == 0]
     assert np.quantile(y_heavy, 0.99) < 0.125 + 0.02
+
+
+def test_closed_box_layers_stay_hydrostatic_up_to_a_constant(tmp_path):
+    """The three layers at rest under a lid (``free_surface: false``): the pressure level is
+    free, the pressure differences are the exact hydrostatic ones, and nothing moves. Before
+    the closed box's source was made compatible and its pressure gauged, the pinned top
+    particle absorbed the net compression as a point sink and the flow towards it grew."""
+    from mfisph.studies.gallery import ThreeLayerRest
+
+    text = (SCENES / "three_layer_rest.yaml").read_text()
+    text = text.replace("name: three_layer_rest", "name: three_layer_lid\nfree_surface: false")
+    text = text.replace("[0.0, 0.45]", "[0.0, 0.3]").replace("[0.6, 0.45]", "[0.6, 0.3]")
+    text = text.replace("walls:\n", "walls:\n  - {box: [[-0.1, 0.3], [0.6, 0.4]]}\n")
+    text = text.replace("end: 2.0", "end: 1.0")
+    scene = tmp_path / "lid.yaml"
+    scene.write_text(text)
+    out = tmp_path / "lid.nc"
+    run(load_scene(scene).with_run_options(dx=0.02), out, progress=False)
+    ds = open_trajectory(out)
+    layers, depth = ThreeLayerRest.layers(ds)
+    m = ds["kind"].values == 0
+    bed = float(ThreeLayerRest.exact([0.0], layers, G)[0])
+    for k in (ds.sizes["time"] // 2, -1):
+        y, p = ds["y"].values[k][m], ds["p"].values[k][m]
+        diff = p - ThreeLayerRest.exact(y, layers, G)
+        inner = (y > 0.1 * depth) & (y < 0.9 * depth)
+        # measured: 0.2-0.4 % of the bed pressure about the level's median (the code before the
+        # change diverged at t = 0.18 s); median speed 0.0085 m/s at 1 s
+        assert np.abs(diff[inner] - np.median(diff[inner])).mean() < 0.03 * bed
+    speed = np.hypot(ds["u"].values[-1][m], ds["v"].values[-1][m])
+    assert np.median(speed) < 0.01 * np.sqrt(G * depth)
