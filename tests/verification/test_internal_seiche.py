@@ -49,9 +49,9 @@ def test_seiche_period_is_near_theory_and_no_energy_is_created(seiche):
     assert not np.isfinite(row["breakdown_t_s"])
 
 
-@pytest.mark.xfail(strict=True, reason="the scheme damps the interface: 39 % of the amplitude "
-                   "lost per half period at dx = 0.01 (22 % at 0.005), against ~0 for nu = "
-                   "1e-6 (issue 9)")
+@pytest.mark.xfail(strict=True, reason="39 % of the amplitude lost per half period at dx = "
+                   "0.01 (22 % at 0.005), against ~0 for nu = 1e-6: the rest state's particle "
+                   "noise scrambles the wave (issue 9)")
 def test_seiche_keeps_its_amplitude(seiche):
     row, *_ = seiche
     assert row["amplitude_loss_per_half_period"] < 0.05
