@@ -167,6 +167,13 @@ def main(argv=None):
     except KeyboardInterrupt:
         print("mfisph: interrupted; rerun the same command to resume", file=sys.stderr)
         return 130
+    except BrokenPipeError:
+        # the reader went away (`mfisph info ... | head`): not an error of ours; point stdout at
+        # devnull so the interpreter's final flush does not raise again (Python docs, signal)
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 1
     except Exception as exc:
         if args.debug:
             raise
