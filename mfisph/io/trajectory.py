@@ -122,10 +122,10 @@ class TrajectoryWriter:
         fl.flag_values = np.arange(len(fluid_names), dtype=np.int8)
         fl.flag_meanings = " ".join(s.replace(" ", "_") for s in fluid_names)
         fl[:] = particles.fluid[:nf].astype(np.int8)
-        for dim, sl, what in (("particle", slice(0, nf), "particle kind"),
-                              ("solid", slice(nf, None), "solid particle kind")):
-            kd = ds.createVariable("kind" if dim == "particle" else "solid_kind", "i1", (dim,))
-            kd.long_name = what
+        for name, dim, sl in (("kind", "particle", slice(0, nf)),
+                              ("solid_kind", "solid", slice(nf, None))):
+            kd = ds.createVariable(name, "i1", (dim,))
+            kd.long_name = f"{dim} kind"
             kd.flag_values = np.array([0, 1, 2], dtype=np.int8)
             kd.flag_meanings = KIND_MEANINGS
             kd[:] = particles.kind[sl].astype(np.int8)
@@ -138,7 +138,8 @@ class TrajectoryWriter:
             var[:] = getattr(particles, name)[nf:].astype(np.float32)
 
     def _define_fields(self, n, n_solid):
-        """The per-frame variables (x, y, u, v, p, rho[, nu_t]) and the flags."""
+        """The per-frame variables: x, y, u, v, p, rho[, nu_t] and the flags of the fluid
+        particles, the pressure of the solid ones."""
         ds = self.ds
         for name in self.fields:
             std, long, units = _FIELDS[name]
@@ -248,7 +249,8 @@ def open_trajectory(path):
         ds = xr.open_dataset(p)
     except Exception as exc:  # netCDF4/h5 raise many types for corrupt files
         raise ValueError(f"{p}: not a readable NetCDF file ({type(exc).__name__})") from None
-    missing = [v for v in ("x", "y", "u", "v", "p", "kind", "fluid") if v not in ds]
+    missing = [v for v in ("x", "y", "u", "v", "p", "kind", "fluid", "solid_x", "solid_y")
+               if v not in ds]
     if missing or ds.attrs.get("featureType") != "trajectory":
         ds.close()
         what = ", ".join(missing) or "featureType"
