@@ -30,7 +30,7 @@ validate:
   dx: 0.04
   t_end: 0.8
   heavy_density: [1300, 2000]
-  scenes: [lock_exchange]
+  scenes: [lock_exchange, lock_exchange_lid]
 gallery:
   dam_break: [0.02]
   standing_wave: [0.04]

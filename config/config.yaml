@@ -36,12 +36,12 @@ stress:
   jitter: [0.1, 0.2]
   long_t_end: 20.0
 # `snakemake -j2 validate`: dense-front Froude number against the two-layer theory, over the
-# heavy density (light fluid 1000 kg/m3) and the lock length (the two scenes)
+# heavy density (light fluid 1000 kg/m3), the lock length and the lid (the four scenes)
 validate:
   dx: 0.01
   t_end: 1.2
   heavy_density: [1050, 1100, 1300, 1600, 2000, 3000]
-  scenes: [lock_exchange, lock_exchange_long_lock]
+  scenes: [lock_exchange, lock_exchange_long_lock, lock_exchange_lid, lock_exchange_long_lock_lid]
 # `snakemake -j2 gallery`: standard scenes against published data (mfisph/studies/gallery.py),
 # scene -> the resolutions to run it at
 gallery:

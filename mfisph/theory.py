@@ -172,3 +172,75 @@ def rayleigh_taylor_growth_rate(rho_heavy: float, rho_light: float, wavenumber: 
     atwood = (rho_heavy - rho_light) / (rho_heavy + rho_light)
     k2 = wavenumber * wavenumber
     return math.sqrt(atwood * g * wavenumber + nu * nu * k2 * k2) - nu * k2
+
+
+# -- the free surface's share of a lock exchange's front speed
+
+
+def free_surface_bed_velocity(times, edges, phi, depth, points, dispersive=True, g=G):
+    """Bed velocity of the free surface's linear response to a baroclinic pressure, m/s.
+
+    The two-layer theory above has a rigid lid. Under a free surface the same release also
+    drives the tank's surface seiche: the heavy column's extra hydrostatic pressure pushes
+    water out of the lock at every depth, and the flow sloshes between the end walls. Depth
+    integrating the linear momentum equation of a column holding a heavy layer of thickness h
+    under light fluid gives the forcing as an equivalent surface elevation -phi/g, with
+
+        phi = g (rho_h - rho_l) h^2 / (2 rho_bar H)   (m^2/s^2, rho_bar the column's mean),
+
+    so each standing mode eta_n cos(k_n x) of a tank of length L (k_n = n pi / L, walls at
+    x = edges[0] and edges[-1]) obeys
+
+        a_n'' + omega_n^2 a_n = -(omega_n^2 / g) phi_n(t),
+
+    with omega_n^2 = g k_n tanh(k_n H) (``dispersive``; g H k_n^2 in the shallow-water limit)
+    and phi_n the mode's share of phi. The volume flux follows from d(eta)/dt = -dQ/dx, and
+    the flow at the bed from the mode's cosh(k z) profile (the depth mean when not
+    dispersive). The surface displacement stays small (phi/g ~ 3 cm for the paper's tank), so
+    the linear response holds; its effect on the heavy fluid is second order and left out.
+
+    ``times`` (s, increasing) and ``phi`` (frames x bins, on the bins ``edges``, m) give the
+    forcing, interpolated linearly in time between frames; ``points`` is a sequence of
+    (t, x) at which the bed velocity is returned (s, m). Each mode is advanced exactly over
+    steps short against its period with the forcing held at the step's midpoint value.
+    """
+    times = np.asarray(times, dtype=float)
+    edges = np.asarray(edges, dtype=float)
+    phi = np.atleast_2d(np.asarray(phi, dtype=float))
+    if phi.shape != (times.size, edges.size - 1):
+        raise ValueError(f"phi must be (frames, bins) = ({times.size}, {edges.size - 1}), "
+                         f"got {phi.shape}")
+    x0, length = float(edges[0]), float(edges[-1] - edges[0])
+    nbin = edges.size - 1
+    k = np.arange(1, nbin + 1) * math.pi / length
+    om2 = g * k * np.tanh(k * depth) if dispersive else g * depth * k * k
+    om = np.sqrt(om2)
+    # each mode's share of phi: exact integrals of cos(k (x - x0)) over every bin
+    cell = (np.sin(np.outer(k, edges[1:] - x0)) - np.sin(np.outer(k, edges[:-1] - x0))) / k[:, None]
+    share = (2.0 / length) * phi @ cell.T  # (frames, modes)
+    bed = k / np.sinh(k * depth) if dispersive else np.full(nbin, 1.0 / depth)
+    points = sorted((float(t), float(x), i) for i, (t, x) in enumerate(points))
+    out = np.empty(len(points))
+    a = np.zeros(nbin)
+    rate = np.zeros(nbin)
+    t_now = float(times[0])
+    step = 0.1 / float(om.max())
+    for t_want, x_want, i in points:
+        while t_now < t_want - 1e-12:
+            dt = min(step, t_want - t_now)
+            f = np.array([np.interp(t_now + 0.5 * dt, times, share[:, j]) for j in range(nbin)])
+            rest = -f / g  # the mode's equilibrium under this forcing
+            c, s = np.cos(om * dt), np.sin(om * dt)
+            a, rate = rest + (a - rest) * c + rate / om * s, -(a - rest) * om * s + rate * c
+            t_now += dt
+        flux = -rate * np.sin(k * (x_want - x0)) / k
+        out[i] = float(np.sum(flux * bed))
+    return out
+
+
+def baroclinic_pressure(thickness, rho_heavy, rho_light, depth, g=G):
+    """phi = g (rho_h - rho_l) h^2 / (2 rho_bar H), m^2/s^2, of heavy layers of thickness h
+    (m, clipped to [0, H]) under light fluid: the forcing of :func:`free_surface_bed_velocity`."""
+    h = np.clip(np.asarray(thickness, dtype=float), 0.0, depth)
+    rho_bar = rho_light + (rho_heavy - rho_light) * h / depth
+    return g * (rho_heavy - rho_light) * h * h / (2.0 * rho_bar * depth)

@@ -1,9 +1,10 @@
 # Lock exchange with a lock twice as long, for the validation sweep (`snakemake -j2 validate`):
 # heavy fluid (1300 kg/m3) in 0 <= x <= 0.5 m, light fluid (1000 kg/m3) in the remaining
-# 1.5 m of a 2.0 m tank, both 0.25 m deep with a free surface. During the slumping phase the
-# dense front's speed of a full-depth release does not depend on the lock length (the
-# expansion wave reflects from the back wall and reaches the front only after ~3 lock lengths
-# of travel), so it must match the 0.25 m lock and the two-layer theory.
+# 1.5 m of a 2.0 m tank, both 0.25 m deep with a free surface. Under a rigid lid the dense
+# front's slumping speed would not depend on the lock length; under this free surface the
+# release also drives the tank's seiche, whose flow at the bed carries the front forward by
+# ~0.07 m/s over 0.3-1.0 s here (against ~-0.005 m/s in the paper's 1 m tank):
+# `mfisph.analysis.measures.free_surface_drift` gives it for each run.
 name: lock_exchange_long_lock
 description: Two-fluid lock exchange with a 0.5 m lock in a 2 m tank
 dx: 0.01

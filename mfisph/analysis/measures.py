@@ -68,17 +68,75 @@ def fluid_extent(ds) -> tuple:
     return float(x.min()) - half, float(x.max()) + half
 
 
+def _fit_frames(ds, xf, window):
+    """The frames the head-speed fit uses: inside ``window``, before the front passes
+    :data:`FAR_WALL_FRACTION` of the fluid's length, with a front."""
+    t = ds["time"].values
+    x0, x1 = fluid_extent(ds)
+    near_wall = xf > x0 + FAR_WALL_FRACTION * (x1 - x0)
+    t_stop = t[np.argmax(near_wall)] if near_wall.any() else np.inf
+    return ((t >= window[0] - 1e-9) & (t <= window[1] + 1e-9) & (t < t_stop)
+            & np.isfinite(xf))
+
+
 def head_speed(ds, heavy=0, window=HEAD_WINDOW):
     """Least-squares slope of :func:`front_series` over ``window`` (cut where the front passes
     :data:`FAR_WALL_FRACTION` of the tank length), m/s; NaN with fewer than 3 frames."""
     t = ds["time"].values
     xf = front_series(ds, heavy)
-    x0, x1 = fluid_extent(ds)
-    near_wall = xf > x0 + FAR_WALL_FRACTION * (x1 - x0)
-    t_stop = t[np.argmax(near_wall)] if near_wall.any() else np.inf
-    sel = ((t >= window[0] - 1e-9) & (t <= window[1] + 1e-9) & (t < t_stop)
-           & np.isfinite(xf))
+    sel = _fit_frames(ds, xf, window)
     return float(np.polyfit(t[sel], xf[sel], 1)[0]) if sel.sum() >= 3 else np.nan
+
+
+DRIFT_BIN = 0.02
+"""Width (m, at least 2 dx) of the columns over which :func:`free_surface_drift` measures the
+heavy layer: wide enough that a column's particle count is a smooth thickness, narrow against
+the tank's first seiche modes."""
+
+
+def free_surface_drift(ds, heavy=0, window=HEAD_WINDOW):
+    """What the free surface's seiche adds to the head speed of :func:`head_speed`, m/s
+    (0 under a lid): the rigid-lid theory of :func:`theory_head_speed` plus this is the
+    reference of a release under a free surface.
+
+    The run's own heavy-layer thickness drives the linear surface response of
+    :func:`mfisph.theory.free_surface_bed_velocity`; the bed velocity it gives along the
+    run's front path, integrated in time, is the displacement the seiche adds to the front,
+    and the drift is the change that displacement makes to the fitted slope (same frames,
+    same least squares). The seiche is a tank-scale wave, so the heavy layer's smaller-scale
+    errors hardly enter; how the front reacts to the flow at the bed is taken as one to one.
+    """
+    from mfisph.theory import baroclinic_pressure, free_surface_bed_velocity
+
+    if not int(ds.attrs.get("free_surface", 1)):
+        return 0.0
+    t = ds["time"].values
+    xf = front_series(ds, heavy)
+    sel = _fit_frames(ds, xf, window)
+    if sel.sum() < 3:
+        return np.nan
+    dx = float(ds.attrs["dx"])
+    x0, x1 = fluid_extent(ds)
+    nbin = max(int(round((x1 - x0) / max(DRIFT_BIN, 2 * dx))), 1)
+    edges = np.linspace(x0, x1, nbin + 1)
+    dens = np.atleast_1d(ds.attrs["fluid_densities"]).astype(float)
+    isf = fluid_mask(ds)
+    depth = float(ds["y"].values[0][isf].max()) + 0.5 * dx
+    g = float(np.hypot(*np.atleast_1d(ds.attrs["gravity"]).astype(float)))
+    fluid = ds["fluid"].values
+    kind = ds["kind"].values
+    xs, ys = ds["x"].values, ds["y"].values
+    h = np.array([heavy_thickness(xs[k], ys[k], fluid, kind, heavy, edges, dx)
+                  for k in range(len(t))])
+    phi = baroclinic_pressure(h, float(dens[heavy]), float(dens.min()), depth, g)
+    track = np.isfinite(xf) & (t <= t[sel][-1] + 1e-9)
+    u_bed = free_surface_bed_velocity(t, edges, phi, depth, zip(t[track], xf[track]), g=g)
+    shift = np.concatenate([[0.0], np.cumsum(0.5 * (u_bed[1:] + u_bed[:-1])
+                                             * np.diff(t[track]))])
+    moved = np.full_like(xf, np.nan)
+    moved[track] = xf[track] + shift
+    ts = t[sel]
+    return float(np.polyfit(ts, moved[sel], 1)[0] - np.polyfit(ts, xf[sel], 1)[0])
 
 
 def theory_head_speed(ds, heavy=0):
@@ -217,7 +275,8 @@ def energy_budget(ds, g=9.81):
 
 __all__ = [
     "bottom_front", "front_series", "head_speed", "frame_index", "front", "interface", "grid",
-    "theory_head_speed", "column_profile", "heavy_thickness", "fluid_volumes", "grid_fields",
+    "theory_head_speed", "free_surface_drift", "column_profile", "heavy_thickness",
+    "fluid_volumes", "grid_fields",
     "energy_budget", "fluid_mask", "HEAD_WINDOW",
 ]
 

@@ -76,7 +76,9 @@ def _validate(args):
     for r in rows:
         print(f"rho_l/rho_h = {r['density_ratio']:.3f}, lock {r['lock_length_m']:g} m: "
               f"U = {r['head_speed']:.3f} m/s, theory {r['theory_speed']:.3f} "
-              f"({100 * r['error']:+.1f} %)")
+              f"({100 * r['error']:+.1f} %); with the free surface's seiche "
+              f"{r['theory_speed'] + r['free_surface_drift']:.3f} "
+              f"({100 * r['error_free_surface']:+.1f} %)")
     return 0
 
 

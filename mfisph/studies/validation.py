@@ -3,9 +3,13 @@ the table and plot of ``snakemake -j2 validate``.
 
 Each run is a full-depth lock release (a lock-exchange scene with another heavy density or
 lock length); its head speed is :func:`mfisph.analysis.measures.head_speed` and its reference the
-two-layer theory of :mod:`mfisph.theory` for the run's own densities and depth. The Froude
-number is referenced to the light fluid, Fr = U / sqrt(g'_l H) with g'_l = g (rho_h - rho_l)
-/ rho_l, the scaling of the dense front's Benjamin condition.
+two-layer theory of :mod:`mfisph.theory` for the run's own densities and depth. That theory
+has a rigid lid; under the scenes' free surface the release also drives the tank's seiche,
+whose flow at the bed moves the front by an amount that depends on the lock and tank lengths
+(:func:`mfisph.analysis.measures.free_surface_drift`, from the run's own heavy layer): each row
+carries it and the error against theory plus drift as well. The Froude number is referenced
+to the light fluid, Fr = U / sqrt(g'_l H) with g'_l = g (rho_h - rho_l) / rho_l, the scaling
+of the dense front's Benjamin condition.
 """
 
 from __future__ import annotations
@@ -14,7 +18,12 @@ import math
 
 import numpy as np
 
-from mfisph.analysis.measures import fluid_mask, head_speed, theory_head_speed
+from mfisph.analysis.measures import (
+    fluid_mask,
+    free_surface_drift,
+    head_speed,
+    theory_head_speed,
+)
 from mfisph.io.tables import write_rows
 from mfisph.io.trajectory import open_trajectory
 from mfisph.theory import G, lock_exchange_fronts
@@ -34,12 +43,16 @@ def _run_row(path):
     g = float(np.hypot(*np.atleast_1d(ds.attrs["gravity"]).astype(float)))
     u = head_speed(ds)
     theory = theory_head_speed(ds)
+    drift = free_surface_drift(ds)
     scale = math.sqrt(g * (rho_h - rho_l) / rho_l * depth)
     ds.close()
-    return {"run": str(path), "rho_heavy": rho_h, "rho_light": rho_l,
+    lid = not int(ds.attrs.get("free_surface", 1))
+    return {"run": str(path), "lid": lid, "rho_heavy": rho_h, "rho_light": rho_l,
             "density_ratio": rho_l / rho_h, "lock_length_m": lock, "depth_m": depth, "dx": dx,
             "head_speed": u, "theory_speed": theory, "froude": u / scale,
-            "froude_theory": theory / scale, "error": u / theory - 1.0}
+            "froude_theory": theory / scale, "error": u / theory - 1.0,
+            "free_surface_drift": drift, "froude_theory_free_surface": (theory + drift) / scale,
+            "error_free_surface": u / (theory + drift) - 1.0}
 
 
 def summarise(files, out_csv, out_png):
@@ -64,11 +77,16 @@ def _plot(rows, out):
           for x in r]
     ax.plot(r, fr, "k-", lw=1.2, label="two-layer theory (dense front)")
     ax.axhline(0.5, color="0.5", ls=":", lw=0.8, label="Fr = 1/2")
-    locks = sorted({round(row["lock_length_m"], 3) for row in rows})
-    for lk, marker in zip(locks, "osD^v"):
-        sel = [row for row in rows if round(row["lock_length_m"], 3) == lk]
-        ax.plot([row["density_ratio"] for row in sel], [row["froude"] for row in sel], marker,
-                ms=6, mfc="none", mew=1.5, label=f"mfisph, lock {lk:g} m")
+    groups = sorted({(round(row["lock_length_m"], 3), row["lid"]) for row in rows})
+    for (lk, lid), marker, colour in zip(groups, "osD^v", ("C0", "C1", "C2", "C3", "C4")):
+        sel = [row for row in rows if (round(row["lock_length_m"], 3), row["lid"]) == (lk, lid)]
+        what = f"lock {lk:g} m, " + ("rigid lid" if lid else "free surface")
+        r_sel = [row["density_ratio"] for row in sel]
+        if not lid:
+            ax.plot(r_sel, [row["froude_theory_free_surface"] for row in sel], marker, ms=4,
+                    color=colour, alpha=0.45, label=f"theory + seiche drift, {what}")
+        ax.plot(r_sel, [row["froude"] for row in sel], marker, ms=6, mfc="none", mew=1.5,
+                color=colour, label=f"mfisph, {what}")
     dxs = sorted({row["dx"] for row in rows})
     ax.set_xlabel(r"density ratio $\rho_l / \rho_h$")
     ax.set_ylabel(r"$U / \sqrt{g'_l H}$")

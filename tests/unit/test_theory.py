@@ -81,3 +81,60 @@ def test_rayleigh_taylor_rate_is_the_atwood_rate_less_viscosity():
     assert rates[1] > rates[0] and rates[1] > rates[2]
     with pytest.raises(ValueError, match="rho_heavy > rho_light"):
         rayleigh_taylor_growth_rate(1.0, 1.8, k)
+
+
+def _one_mode(length, depth, amplitude, nbin=100):
+    edges = [length * i / nbin for i in range(nbin + 1)]
+    import numpy as np
+
+    xc = 0.5 * (np.array(edges[1:]) + np.array(edges[:-1]))
+    k = math.pi / length
+    phi = np.vstack([amplitude * np.cos(k * xc)] * 2)
+    return np.array(edges), phi, k
+
+
+@pytest.mark.parametrize("dispersive", [True, False])
+def test_free_surface_response_to_one_mode_switched_on_is_the_forced_oscillator(dispersive):
+    """phi = A cos(k x) from t = 0 on: a(t) = -(A/g)(1 - cos w t), Q = -a' sin(k x)/k, the bed
+    velocity Q k / sinh(k H) (depth mean Q / H in the shallow-water limit)."""
+    from mfisph.theory import G, free_surface_bed_velocity
+
+    length, depth, amp = 1.0, 0.25, 0.3
+    edges, phi, k = _one_mode(length, depth, amp)
+    w = math.sqrt(G * k * math.tanh(k * depth)) if dispersive else k * math.sqrt(G * depth)
+    pts = [(t, 0.3) for t in (0.2, 0.5, 1.0, 2.0)]
+    u = free_surface_bed_velocity([0.0, 5.0], edges, phi, depth, pts, dispersive=dispersive)
+    bed = k / math.sinh(k * depth) if dispersive else 1.0 / depth
+    for (t, x), got in zip(pts, u):
+        rate = -(amp / G) * w * math.sin(w * t)
+        assert got == pytest.approx(-rate * math.sin(k * x) / k * bed, rel=1e-4)
+
+
+def test_free_surface_response_shallow_limit_is_the_linear_dam_break():
+    """A step of the equivalent elevation phi/g (d) at mid-tank in the shallow-water limit: two
+    waves at sqrt(g H) carry the flux d sqrt(g H)/2 away from the high side, the flow at the
+    step is d/(2 H) sqrt(g H) until a reflection returns."""
+    import numpy as np
+
+    from mfisph.theory import G, free_surface_bed_velocity
+
+    length, depth, d, nbin = 4.0, 0.25, 0.02, 400
+    edges = np.linspace(0.0, length, nbin + 1)
+    xc = 0.5 * (edges[1:] + edges[:-1])
+    phi = np.vstack([np.where(xc < 2.0, G * d, 0.0)] * 2)
+    c = math.sqrt(G * depth)
+    u = free_surface_bed_velocity([0.0, 2.0], edges, phi, depth, [(0.5, 2.0), (0.5, 3.5)],
+                                  dispersive=False)
+    assert u[0] == pytest.approx(d / (2 * depth) * c, rel=0.03)
+    assert abs(u[1]) < 0.02 * u[0]  # the wave (at 2 + 0.78 m) has not reached x = 3.5 m
+
+
+def test_baroclinic_pressure_of_a_full_heavy_column():
+    """A column all heavy: phi = g (rho_h - rho_l) H / (2 rho_h); none: 0; clipped to [0, H]."""
+    from mfisph.theory import G, baroclinic_pressure
+
+    assert baroclinic_pressure(0.25, 1300.0, 1000.0, 0.25) == pytest.approx(
+        G * 300.0 * 0.25 / (2 * 1300.0))
+    assert baroclinic_pressure(0.3, 1300.0, 1000.0, 0.25) == baroclinic_pressure(
+        0.25, 1300.0, 1000.0, 0.25)
+    assert baroclinic_pressure(0.0, 1300.0, 1000.0, 0.25) == 0.0

@@ -12,7 +12,13 @@ import pytest
 from conftest import SCENES
 
 from mfisph import load_scene, run
-from mfisph.analysis.measures import fluid_volumes, front_series, head_speed, theory_head_speed
+from mfisph.analysis.measures import (
+    fluid_volumes,
+    free_surface_drift,
+    front_series,
+    head_speed,
+    theory_head_speed,
+)
 from mfisph.defaults import NU_WATER
 from mfisph.io.trajectory import open_trajectory
 
@@ -79,3 +85,41 @@ def test_eddy_viscosity_only_with_turbulence(lock):
     assert interface.any()
     # eddy viscosity is concentrated at the interface, as in the paper's Fig 4
     assert np.median(nu[interface]) > np.median(nu[~interface])
+
+
+def _release(scene, dx, tmp_path_factory, t_end=1.1):
+    out = tmp_path_factory.mktemp("lock") / f"{scene}_{dx:g}.nc"
+    run(load_scene(SCENES / f"{scene}.yaml").with_run_options(dx=dx, t_end=t_end), out,
+        progress=False)
+    return open_trajectory(out)
+
+
+@pytest.fixture(scope="module")
+def lids(tmp_path_factory):
+    return {dx: _release("lock_exchange_lid", dx, tmp_path_factory) for dx in (0.02, 0.01)}
+
+
+def test_under_a_rigid_lid_the_head_speed_approaches_the_two_layer_theory(lids):
+    """The two-layer theory has a rigid lid; under one the paper's release is the flow it
+    describes. Measured: -15.5 % at dx = 0.02 (theory for the 0.26 m the lattice holds),
+    -8.6 % at 0.01 (and -4.1 % at 0.005, not run here): the error shrinks with dx."""
+    errs = {dx: head_speed(ds) / theory_head_speed(ds) - 1.0 for dx, ds in lids.items()}
+    assert abs(errs[0.02]) < 0.25, errs
+    assert abs(errs[0.01]) < abs(errs[0.02]), errs
+    assert all(free_surface_drift(ds) == 0.0 for ds in lids.values())
+
+
+def test_the_free_surface_seiche_carries_the_long_lock_ahead(tmp_path_factory):
+    """With a free surface the release also drives the tank's seiche, which the rigid-lid
+    theory leaves out: in the 2 m tank of the 0.5 m lock its flow at the bed carries the front
+    forward (linear response, :func:`mfisph.theory.free_surface_bed_velocity`), in the paper's
+    1 m tank it nearly cancels over the fit window. The model does not use the front's
+    speed, so the free-surface run less the drift must come close to the same release under
+    a lid. Measured at dx = 0.02: long lock 0.441 m/s free, 0.391 under the lid, drift
+    +0.065 m/s (dx = 0.01: 0.492, 0.396, +0.068); paper's tank drift -0.010 m/s."""
+    free = _release("lock_exchange_long_lock", 0.02, tmp_path_factory)
+    lid = _release("lock_exchange_long_lock_lid", 0.02, tmp_path_factory)
+    drift = free_surface_drift(free)
+    u_free, u_lid = head_speed(free), head_speed(lid)
+    assert drift > 0.04, f"drift {drift:+.3f} m/s"
+    assert abs(u_free - drift - u_lid) < 0.5 * abs(u_free - u_lid), (u_free, u_lid, drift)
