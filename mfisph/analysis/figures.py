@@ -289,7 +289,7 @@ def fig_ramp_velocity(field_file, out, times=None):
 def fig_front(front_files, out):
     """Front position against time for every run, with the published front speeds."""
     fig, ax = plt.subplots(figsize=(6.5, 4))
-    theory, far_wall, t_end = None, None, 0.0
+    theory, far_wall, t_end, drifts = None, None, 0.0, []
     for f in front_files:
         d = xr.open_dataset(f)
         turb = "on" if d.attrs.get("turbulence_model", "none") != "none" else "off"
@@ -297,6 +297,7 @@ def fig_front(front_files, out):
                 label=f"dx = {float(d.attrs['dx']):g} m, SPS {turb}: "
                       f"{float(d.attrs['head_speed_m_s']):.3f} m/s")
         theory = float(d.attrs["theory_head_speed_m_s"])
+        drifts.append(float(d.attrs.get("free_surface_drift_m_s", 0.0)))
         x0 = float(d["front_x"].values[0])
         far_wall = float(d.attrs.get("fluid_x_end_m", np.nan))
         t_end = max(t_end, float(d["time"].values[-1]))
@@ -304,7 +305,11 @@ def fig_front(front_files, out):
     if theory is not None:
         t = np.linspace(0, t_end, 50)
         ax.plot(t, x0 + theory * t, "k--", lw=0.8,
-                label=f"two-layer theory: {theory:.3f} m/s")
+                label=f"two-layer theory (rigid lid): {theory:.3f} m/s")
+        drift = float(np.nanmean(drifts))
+        if drift != 0.0 and np.isfinite(drift):
+            ax.plot(t, x0 + (theory + drift) * t, "k:", lw=0.8,
+                    label=f"with the free surface's seiche: {theory + drift:.3f} m/s")
         ax.axvspan(*HEAD_WINDOW, color="0.9", zorder=0, label="head-speed fit window")
     if far_wall is not None and np.isfinite(far_wall):
         ax.axhline(far_wall, color="0.5", lw=0.8)

@@ -292,7 +292,7 @@ def front(ds, heavy=0):
     res = front_dataset(ds, heavy)
     return res["front_x"].assign_attrs(
         {k: res.attrs[k] for k in ("head_speed_m_s", "theory_head_speed_m_s",
-                                   "head_speed_window_s")})
+                                   "free_surface_drift_m_s", "head_speed_window_s")})
 
 
 def interface(ds, time, heavy=0):

@@ -21,6 +21,7 @@ from mfisph.analysis.measures import (
     fluid_extent,
     fluid_mask,
     frame_index,
+    free_surface_drift,
     front_series,
     grid_fields,
     head_speed,
@@ -107,7 +108,8 @@ def make_front(traj, out, heavy=0):
 
 def front_dataset(ds, heavy=0) -> xr.Dataset:
     """The dense front's position on the bed against time (``front_x``, m), with its head
-    speed and the two-layer theory's as attributes (m/s)."""
+    speed, the two-layer theory's and what the free surface's seiche adds to the theory
+    (:func:`~mfisph.analysis.measures.free_surface_drift`) as attributes (m/s)."""
     xf = front_series(ds, heavy=heavy)
     res = xr.Dataset(
         {"front_x": ("time", xf, {"long_name": "dense-front position on the bed (heavy "
@@ -121,6 +123,7 @@ def front_dataset(ds, heavy=0) -> xr.Dataset:
             "featureType": "timeSeries",
             "head_speed_m_s": head_speed(ds, heavy),
             "theory_head_speed_m_s": theory_head_speed(ds, heavy),
+            "free_surface_drift_m_s": free_surface_drift(ds, heavy),
             "head_speed_window_s": f"{HEAD_WINDOW[0]:g} - {HEAD_WINDOW[1]:g} (least squares)",
             "fluid_x_end_m": fluid_extent(ds)[1]})
     return res

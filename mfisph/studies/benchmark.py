@@ -15,6 +15,7 @@ import numpy as np
 
 from mfisph.analysis.measures import (
     frame_index,
+    free_surface_drift,
     front_series,
     head_speed,
     heavy_thickness,
@@ -68,12 +69,15 @@ def summarise(files, reference, out_csv, times=None):
             "peak_memory_mb": float(ds.attrs.get("peak_memory_mb", np.nan)),
             "front_speed": head_speed(ds),
             "theory_speed": theory_head_speed(ds),
+            "free_surface_drift": free_surface_drift(ds),
             "outcome": "finished",
         }
         for name, v in phases.items():
             row[f"time_{name}_s"] = v
         row["front_speed_err_vs_theory"] = float(
             row["front_speed"] / row["theory_speed"] - 1.0)
+        row["front_speed_err_vs_theory_free_surface"] = float(
+            row["front_speed"] / (row["theory_speed"] + row["free_surface_drift"]) - 1.0)
         errs, l1s = [], []
         for s in times:
             k = frame_index(ds, s)

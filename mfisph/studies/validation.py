@@ -71,7 +71,7 @@ def _plot(rows, out):
 
     from mfisph.analysis.figures import save
 
-    fig, ax = plt.subplots(figsize=(6.5, 4.2))
+    fig, ax = plt.subplots(figsize=(8.2, 4.0))
     r = np.linspace(0.3, 0.995, 80)
     fr = [lock_exchange_fronts(1.0 / x, 1.0, 1.0).dense_speed / math.sqrt(G * (1.0 / x - 1.0))
           for x in r]
@@ -92,7 +92,7 @@ def _plot(rows, out):
     ax.set_ylabel(r"$U / \sqrt{g'_l H}$")
     ax.set_title("dense-front Froude number, dx = " + ", ".join(f"{d:g}" for d in dxs) + " m",
                  fontsize=9)
-    ax.set_ylim(0.2, 0.65)
+    ax.set_ylim(0.3, 0.7)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, loc="lower left")
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
     save(fig, out, pdf=False)
