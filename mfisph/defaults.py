@@ -43,7 +43,7 @@ class Numerics:
     free_surface_threshold : float
         A particle is on the free surface (P = 0, paper 4.2) when its number density falls
         below this fraction of the full-support lattice value. Default 0.9: on the starting
-        lattice it flags the top row only (0.60) and leaves the second (0.97) in the PPE.
+        lattice it flags the top row only (fill 0.79) and leaves the second (0.995) in the PPE.
     interface_tolerance : float
         Paper 4.3: a fluid particle is an interface particle when its Shepard-normalised
         eq-10 density differs from its own rest density by more than this fraction of the

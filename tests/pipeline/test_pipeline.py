@@ -73,16 +73,21 @@ def test_notebook_executes_on_ci_outputs(pipeline):
 
 
 def test_validation_table_against_two_layer_theory(pipeline):
-    """One row per swept case, each with its two-layer theory speed (mfisph.theory for the
-    run's densities and depth) and a finite head speed; the plot is drawn."""
+    """One row per swept case (two densities, free surface and lid), each with its two-layer
+    theory speed (mfisph.theory for the run's densities and depth), a finite head speed and
+    the free surface's drift (0 exactly under the lid); the plot is drawn."""
     import csv
 
     from mfisph.theory import dense_front_speed
 
     with open(pipeline / "validate" / "froude.csv") as fh:
         rows = list(csv.DictReader(fh))
-    assert len(rows) == 2
+    assert len(rows) == 4
+    assert sorted(r["lid"] for r in rows) == ["False", "False", "True", "True"]
     for r in rows:
+        if r["lid"] == "True":
+            assert float(r["free_surface_drift"]) == 0.0
+        assert np.isfinite(float(r["free_surface_drift"]))
         theory = dense_front_speed(float(r["rho_heavy"]), float(r["rho_light"]),
                                    float(r["depth_m"]))
         assert float(r["theory_speed"]) == pytest.approx(theory, rel=1e-9)
