@@ -1,8 +1,8 @@
-"""Dense-front Froude number against the two-layer theory across density ratio and lock length:
-the table and plot of ``snakemake -j2 validate``.
+"""Dense-front Froude number against the two-layer theory across density ratio, lock length
+and lid: the table and plot of ``snakemake -j2 validate``.
 
-Each run is a full-depth lock release (a lock-exchange scene with another heavy density or
-lock length); its head speed is :func:`mfisph.analysis.measures.head_speed` and its reference the
+Each run is a full-depth lock release (a lock-exchange scene with another heavy density, lock
+length or a rigid lid); its head speed is :func:`mfisph.analysis.measures.head_speed` and its reference the
 two-layer theory of :mod:`mfisph.theory` for the run's own densities and depth. That theory
 has a rigid lid; under the scenes' free surface the release also drives the tank's seiche,
 whose flow at the bed moves the front by an amount that depends on the lock and tank lengths
