@@ -44,6 +44,21 @@ class Numerics:
         A particle is on the free surface (P = 0, paper 4.2) when its number density falls
         below this fraction of the full-support lattice value. Default 0.9: on the starting
         lattice it flags the top row only (fill 0.79) and leaves the second (0.995) in the PPE.
+    wall_surface_threshold : float
+        The same test for a wall particle: it holds P = 0 (with its dummies) when the fluid
+        fills less than this fraction of the non-solid part of its support. Default 0.9, the
+        fluid's threshold. With it, on the still tank's starting lattice, the two bed-corner
+        wall particles hold P = 0 (their own support reaches past the solid lattice kept,
+        which reads as empty), and so does the wall particle beside the water line on each
+        side (``tests/unit/physics/test_terms.py``, a strict xfail); 0.3-0.5 flags neither.
+        The wall particle beside the water line is filled 0.75-0.9, so
+        with 0.9 its flag flips every few steps as the surface particles move; at
+        h = 1.5 dx (with force_factor 0.1) each flip moved the whole still tank's pressure
+        by +-30 % of hydrostatic in a five-step cycle, which any value in 0.3-0.5 removes
+        (the flags no longer change). At h = 1.3 dx the flips are rarer and mild, and 0.5
+        made the dx = 0.02 / 0.01 lock exchange slower (-12.9 / -10.2 % against the
+        theory's 0.446 m/s, against -11.9 / -8.3 % with 0.9) with more energy gain (+2.0 /
+        +2.7 % of the released PE, against +1.4 / +2.4 %).
     interface_tolerance : float
         Paper 4.3: a fluid particle is an interface particle when its Shepard-normalised
         eq-10 density differs from its own rest density by more than this fraction of the
@@ -147,6 +162,7 @@ class Numerics:
     dt_max: float = 0.01
     dt_min: float = 1e-7
     free_surface_threshold: float = 0.9
+    wall_surface_threshold: float = 0.9
     interface_tolerance: float = 0.1
     ppe_solver: str = "amg"
     ppe_rtol: float = 1e-8

@@ -38,14 +38,17 @@ from mfisph.ppe.pressure import PressureSolver, assemble
 
 class FreeSurface:
     """A particle is on the free surface when the fluid fills less than ``threshold`` of the
-    non-solid part of its support (:func:`~mfisph.physics.operators.fluid_solid_density`).
+    non-solid part of its support (:func:`~mfisph.physics.operators.fluid_solid_density`);
+    a wall particle when it fills less than ``wall_threshold``, so only the wall above the
+    water holds P = 0 (``wall_surface_threshold``).
 
     Also records which fluid particles have no fluid neighbour at all (``ballistic``: spray,
     which the time step ignores).
     """
 
-    def __init__(self, threshold: float, n0: float):
+    def __init__(self, threshold: float, n0: float, wall_threshold: float):
         self.threshold = threshold
+        self.wall_threshold = wall_threshold
         self.n0 = n0
         self.ballistic = None
 
@@ -53,7 +56,7 @@ class FreeSurface:
         n_fl, n_so = fluid_solid_density(*nb, w, w0, is_fluid)
         self.ballistic = n_fl[:ps.nfluid] <= w0 * (1.0 + 1e-12)
         fill = n_fl / np.maximum(self.n0 - n_so, 1e-3 * self.n0)
-        surface = fill < self.threshold
+        surface = fill < np.where(is_fluid, self.threshold, self.wall_threshold)
         surface[ps.kind == KIND_DUMMY] = False
         return surface
 

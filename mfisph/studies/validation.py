@@ -2,8 +2,8 @@
 and lid: the table and plot of ``snakemake -j2 validate``.
 
 Each run is a full-depth lock release (a lock-exchange scene with another heavy density, lock
-length or a rigid lid); its head speed is :func:`mfisph.analysis.measures.head_speed` and its reference the
-two-layer theory of :mod:`mfisph.theory` for the run's own densities and depth. That theory
+length or a rigid lid); its head speed is :func:`mfisph.analysis.measures.head_speed` and its
+reference the two-layer theory of :mod:`mfisph.theory` for the run's own densities and depth. That theory
 has a rigid lid; under the scenes' free surface the release also drives the tank's seiche,
 whose flow at the bed moves the front by an amount that depends on the lock and tank lengths
 (:func:`mfisph.analysis.measures.free_surface_drift`, from the run's own heavy layer): each row
