@@ -3,13 +3,13 @@ and lid: the table and plot of ``snakemake -j2 validate``.
 
 Each run is a full-depth lock release (a lock-exchange scene with another heavy density, lock
 length or a rigid lid); its head speed is :func:`mfisph.analysis.measures.head_speed` and its
-reference the two-layer theory of :mod:`mfisph.theory` for the run's own densities and depth. That theory
-has a rigid lid; under the scenes' free surface the release also drives the tank's seiche,
-whose flow at the bed moves the front by an amount that depends on the lock and tank lengths
-(:func:`mfisph.analysis.measures.free_surface_drift`, from the run's own heavy layer): each row
-carries it and the error against theory plus drift as well. The Froude number is referenced
-to the light fluid, Fr = U / sqrt(g'_l H) with g'_l = g (rho_h - rho_l) / rho_l, the scaling
-of the dense front's Benjamin condition.
+reference the two-layer theory of :mod:`mfisph.theory` for the run's own densities and depth.
+That theory has a rigid lid; under the scenes' free surface the release also drives the tank's
+seiche, whose flow at the bed moves the front by an amount that depends on the lock and tank
+lengths (:func:`mfisph.analysis.measures.free_surface_drift`, from the run's own heavy layer):
+each row carries it and the error against theory plus drift as well. The Froude number is
+referenced to the light fluid, Fr = U / sqrt(g'_l H) with g'_l = g (rho_h - rho_l) / rho_l,
+the scaling of the dense front's Benjamin condition.
 """
 
 from __future__ import annotations
