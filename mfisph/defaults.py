@@ -44,21 +44,20 @@ class Numerics:
         A particle is on the free surface (P = 0, paper 4.2) when its number density falls
         below this fraction of the full-support lattice value. Default 0.9: on the starting
         lattice it flags the top row only (fill 0.79) and leaves the second (0.995) in the PPE.
-    wall_surface_threshold : float
-        The same test for a wall particle: it holds P = 0 (with its dummies) when the fluid
-        fills less than this fraction of the non-solid part of its support. Default 0.9, the
-        fluid's threshold. With it, on the still tank's starting lattice, the two bed-corner
-        wall particles hold P = 0 (their own support reaches past the solid lattice kept,
-        which reads as empty), and so does the wall particle beside the water line on each
-        side (``tests/unit/physics/test_terms.py``, a strict xfail); 0.3-0.5 flags neither.
-        The wall particle beside the water line is filled 0.75-0.9, so
-        with 0.9 its flag flips every few steps as the surface particles move; at
-        h = 1.5 dx (with force_factor 0.1) each flip moved the whole still tank's pressure
-        by +-30 % of hydrostatic in a five-step cycle, which any value in 0.3-0.5 removes
-        (the flags no longer change). At h = 1.3 dx the flips are rarer and mild, and 0.5
-        made the dx = 0.02 / 0.01 lock exchange slower (-12.9 / -10.2 % against the
-        theory's 0.446 m/s, against -11.9 / -8.3 % with 0.9) with more energy gain (+2.0 /
-        +2.7 % of the released PE, against +1.4 / +2.4 %).
+    wall_surface : str
+        Which wall particles hold P = 0 (with their dummies) in a free-surface scene.
+        ``"fill"``: the fluid's test above. ``"dry"``: those whose highest fluid neighbour
+        lies more than dx/2 below them (heights along gravity), so only the wall above the
+        water. Default ``"fill"``. With it, on the still tank's starting lattice, the two
+        bed-corner wall particles hold P = 0 (their own support reaches past the solid
+        lattice kept, which reads as empty: ``tests/unit/physics/test_terms.py``, a strict
+        xfail) and the wall particle beside the water line (filled 0.75-0.9) changes flag
+        every few steps; at h = 1.5 dx with force_factor 0.1 each change moved the whole
+        still tank's pressure by +-30 % of hydrostatic in a five-step cycle, which
+        ``"dry"`` removes. ``"dry"`` at the default h = 1.3 dx: lock exchange head speed
+        -9.5 % against 0.446 m/s at dx = 0.01 (``"fill"``: -8.3 %), energy gain +2.7 % of
+        the released PE (+2.4 %); with the free surface's seiche drift taken out it is then
+        within a point of the same release under a lid (-8.7 %), which ``"fill"`` is not.
     interface_tolerance : float
         Paper 4.3: a fluid particle is an interface particle when its Shepard-normalised
         eq-10 density differs from its own rest density by more than this fraction of the
@@ -162,7 +161,7 @@ class Numerics:
     dt_max: float = 0.01
     dt_min: float = 1e-7
     free_surface_threshold: float = 0.9
-    wall_surface_threshold: float = 0.9
+    wall_surface: str = "fill"
     interface_tolerance: float = 0.1
     ppe_solver: str = "amg"
     ppe_rtol: float = 1e-8
@@ -212,6 +211,7 @@ CHOICES = {
     "position_update": ("central", "projected"),
     "pressure_gradient": ("local_symmetric", "volume_symmetric", "difference"),
     "pressure_floor": ("everywhere", "near_surface", "none"),
+    "wall_surface": ("fill", "dry"),
 }
 
 NU_WATER = 1.0e-6

@@ -196,7 +196,6 @@ class Scene:
 
 POSITIVE_NUMERICS = ("h_over_dx", "cfl", "visc_factor", "force_factor", "dt_max", "dt_min",
                      "ppe_rtol", "ppe_maxiter", "ppe_rebuild_every", "free_surface_threshold",
-                     "wall_surface_threshold",
                      "max_speed")
 
 

@@ -312,3 +312,18 @@ def number_density_gradient(offsets, nbr, rx, ry, dwr, nfluid):
         gx[a] = sx
         gy[a] = sy
     return gx, gy
+
+
+@njit(cache=True, parallel=True)
+def highest_fluid_neighbour(offsets, nbr, height, is_fluid):
+    """The greatest ``height`` (m) among each particle's fluid neighbours; -inf with none."""
+    n = offsets.shape[0] - 1
+    out = np.full(n, -np.inf)
+    for a in prange(n):
+        top = -np.inf
+        for k in range(offsets[a], offsets[a + 1]):
+            b = nbr[k]
+            if is_fluid[b] and height[b] > top:
+                top = height[b]
+        out[a] = top
+    return out

@@ -25,6 +25,7 @@ from numba import njit, prange
 from mfisph.case.particles import KIND_DUMMY
 from mfisph.physics.operators import (
     fluid_solid_density,
+    highest_fluid_neighbour,
     number_density_gradient,
     pressure_acceleration,
     shifting_displacement,
@@ -38,25 +39,34 @@ from mfisph.ppe.pressure import PressureSolver, assemble
 
 class FreeSurface:
     """A particle is on the free surface when the fluid fills less than ``threshold`` of the
-    non-solid part of its support (:func:`~mfisph.physics.operators.fluid_solid_density`);
-    a wall particle when it fills less than ``wall_threshold``, so only the wall above the
-    water holds P = 0 (``wall_surface_threshold``).
+    non-solid part of its support (:func:`~mfisph.physics.operators.fluid_solid_density`).
+    Wall particles take the same test, or with ``dry_walls`` hold P = 0 only when their
+    highest fluid neighbour is more than dx/2 below them (``wall_surface = dry``; heights
+    along ``gravity``).
 
     Also records which fluid particles have no fluid neighbour at all (``ballistic``: spray,
     which the time step ignores).
     """
 
-    def __init__(self, threshold: float, n0: float, wall_threshold: float):
+    def __init__(self, threshold: float, n0: float, dry_walls: bool = False, dx: float = 0.0,
+                 gravity=(0.0, -1.0)):
         self.threshold = threshold
-        self.wall_threshold = wall_threshold
         self.n0 = n0
+        self.dry_walls = dry_walls
+        self.dx = dx
+        g = np.asarray(gravity, dtype=float)
+        self.up = -g / max(float(np.hypot(*g)), 1e-300)
         self.ballistic = None
 
     def detect(self, ps, nb, w, w0, is_fluid):
         n_fl, n_so = fluid_solid_density(*nb, w, w0, is_fluid)
         self.ballistic = n_fl[:ps.nfluid] <= w0 * (1.0 + 1e-12)
         fill = n_fl / np.maximum(self.n0 - n_so, 1e-3 * self.n0)
-        surface = fill < np.where(is_fluid, self.threshold, self.wall_threshold)
+        surface = fill < self.threshold
+        if self.dry_walls:
+            height = self.up[0] * ps.x + self.up[1] * ps.y
+            top = highest_fluid_neighbour(*nb, height, is_fluid)
+            surface = np.where(is_fluid, surface, top < height - 0.5 * self.dx)
         surface[ps.kind == KIND_DUMMY] = False
         return surface
 

@@ -128,7 +128,8 @@ class Model:
         return cls(
             scene=scene, dx=dx, numerics=num, particles=ps, h=h, n0=n0,
             closure=make_closure(scene.turbulence_model, scene.cs, num.c_i, dx),
-            surface=(FreeSurface(num.free_surface_threshold, n0, num.wall_surface_threshold)
+            surface=(FreeSurface(num.free_surface_threshold, n0, num.wall_surface == "dry", dx,
+                                 scene.gravity)
                      if scene.free_surface
                      else PinnedLevel()),
             source=make_source(num, n0, ps.n),

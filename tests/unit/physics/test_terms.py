@@ -183,21 +183,19 @@ def test_pinned_level_makes_the_closed_box_source_compatible_and_gauges_the_pres
     assert FreeSurface.compatible(src, ps) is src
 
 
-@pytest.mark.parametrize("wall_threshold", [
-    0.3, 0.5,
-    pytest.param(None, marks=pytest.mark.xfail(strict=True, reason=(
-        "the default 0.9 flags the two bed-corner wall particles (their own support reaches "
-        "past the solid lattice kept, which reads as empty) and the wall particle beside "
-        "the water line on each side: see defaults.Numerics.wall_surface_threshold")))])
-def test_only_the_wall_above_the_water_holds_the_surface_pressure(wall_threshold):
-    """Still tank, 0.2 m of water at dx = 0.01, starting lattice: with a wall threshold in
-    0.3-0.5 no wall particle below the water line is a P = 0 particle, and every wall particle
-    beyond the fluid's reach (more than 2h above the water) is; the fluid's own surface is the
-    top row, whatever the wall threshold. ``None``: the default."""
+@pytest.mark.parametrize("wall_surface", [
+    "dry",
+    pytest.param("fill", marks=pytest.mark.xfail(strict=True, reason=(
+        "the fluid's fill test flags the two bed-corner wall particles (their own support "
+        "reaches past the solid lattice kept, which reads as empty) and the wall particle "
+        "beside the water line on each side: see defaults.Numerics.wall_surface")))])
+def test_only_the_wall_above_the_water_holds_the_surface_pressure(wall_surface):
+    """Still tank, 0.2 m of water at dx = 0.01, starting lattice: no wall particle below the
+    water line is a P = 0 particle, and every wall particle beyond the fluid's reach (more
+    than 2h above the water) is; the fluid's own surface is the top row either way."""
     from mfisph.physics.kernels import KERNELS, kernel_w
 
-    extra = {} if wall_threshold is None else {"wall_surface_threshold": wall_threshold}
-    m = model("still_tank", dx=0.01, **extra)
+    m = model("still_tank", dx=0.01, wall_surface=wall_surface)
     ps = m.particles
     nb, geom = m.locate("neighbours")
     w0 = kernel_w(0.0, m.h, KERNELS[m.numerics.kernel])
