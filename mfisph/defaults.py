@@ -54,10 +54,11 @@ class Numerics:
         xfail) and the wall particle beside the water line (filled 0.75-0.9) changes flag
         every few steps; at h = 1.5 dx with force_factor 0.1 each change moved the whole
         still tank's pressure by +-30 % of hydrostatic in a five-step cycle, which
-        ``"dry"`` removes. ``"dry"`` at the default h = 1.3 dx: lock exchange head speed
-        -9.5 % against 0.446 m/s at dx = 0.01 (``"fill"``: -8.3 %), energy gain +2.7 % of
-        the released PE (+2.4 %); with the free surface's seiche drift taken out it is then
-        within a point of the same release under a lid (-8.7 %), which ``"fill"`` is not.
+        ``"dry"`` removes. At the default h = 1.3 dx the choice moves the lock exchange's
+        head speed by less than its spread over cfl = 0.09 / 0.1 / 0.11 (medians against
+        0.446 m/s: -15.9 / -9.8 % with ``"fill"``, -15.8 / -9.5 % with ``"dry"`` at
+        dx = 0.02 / 0.01; one run at 0.005: -6.6 / -6.7 %), with energy gains of +1.3-2.8 %
+        of the released PE either way.
     interface_tolerance : float
         Paper 4.3: a fluid particle is an interface particle when its Shepard-normalised
         eq-10 density differs from its own rest density by more than this fraction of the
