@@ -48,8 +48,7 @@ class FreeSurface:
     which the time step ignores).
     """
 
-    def __init__(self, threshold: float, n0: float, dry_walls: bool = False, dx: float = 0.0,
-                 gravity=(0.0, -1.0)):
+    def __init__(self, threshold: float, n0: float, dry_walls: bool, dx: float, gravity):
         self.threshold = threshold
         self.n0 = n0
         self.dry_walls = dry_walls

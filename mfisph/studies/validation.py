@@ -45,8 +45,8 @@ def _run_row(path):
     theory = theory_head_speed(ds)
     drift = free_surface_drift(ds)
     scale = math.sqrt(g * (rho_h - rho_l) / rho_l * depth)
-    ds.close()
     lid = not int(ds.attrs.get("free_surface", 1))
+    ds.close()
     return {"run": str(path), "lid": lid, "rho_heavy": rho_h, "rho_light": rho_l,
             "density_ratio": rho_l / rho_h, "lock_length_m": lock, "depth_m": depth, "dx": dx,
             "head_speed": u, "theory_speed": theory, "froude": u / scale,
