@@ -40,17 +40,42 @@ def lock_fine(tmp_path_factory):
     return open_trajectory(out)
 
 
-def test_head_speed_approaches_the_two_layer_theory(lock, lock_fine):
+@pytest.fixture(scope="module")
+def spread(lock_fine, tmp_path_factory):
+    """Head-speed errors against the theory for the run's depth at cfl = 0.09 / 0.1 / 0.11,
+    SPS on, to 1.1 s, at dx = 0.02 and 0.01: one run's head speed moves by 2-3 points with
+    such a change, so convergence is judged on the median of the three."""
+    import dataclasses
+
+    errs = {}
+    for dx in (0.02, 0.01):
+        errs[dx] = []
+        for cfl in (0.09, 0.1, 0.11):
+            if dx == 0.01 and cfl == 0.1:
+                ds = lock_fine
+            else:
+                out = tmp_path_factory.mktemp("lock") / f"le_{dx:g}_cfl{cfl:g}.nc"
+                sc = load_scene(SCENES / "lock_exchange.yaml").with_run_options(dx=dx,
+                                                                               t_end=1.1)
+                sc = dataclasses.replace(sc, numerics=sc.numerics.replace(cfl=cfl))
+                run(sc, out, progress=False)
+                ds = open_trajectory(out)
+            errs[dx].append(head_speed(ds) / theory_head_speed(ds) - 1.0)
+    return errs
+
+
+def test_head_speed_approaches_the_two_layer_theory(lock, spread):
     """The head speed at dx = 0.02 is within 25 % of the two-layer theory for the run's own
-    depth (measured: -13.5 % with SPS, -20.5 % without), and the error shrinks at
-    dx = 0.01 (measured -10.7 %). The project's target, 5 % at dx = 0.01, is not met by
-    this scheme; the bound records where it stands, the second assertion that it converges."""
+    depth (measured: -13.5 % with SPS, -20.5 % without), and the median error over cfl =
+    0.09 / 0.1 / 0.11 shrinks from dx = 0.02 to 0.01 (measured -17.5 % and -9.8 %). The
+    project's target, 5 % at dx = 0.01, is not met by this scheme; the bound records where it
+    stands, the second assertion that it converges."""
     mode, ds = lock
     err = head_speed(ds) / theory_head_speed(ds) - 1.0
     assert abs(err) < 0.25, f"head speed {head_speed(ds):.3f} m/s, {err:+.1%} vs theory"
     if mode == "on":
-        fine = head_speed(lock_fine) / theory_head_speed(lock_fine) - 1.0
-        assert abs(fine) < abs(err), f"dx = 0.01: {fine:+.1%}, dx = 0.02: {err:+.1%}"
+        coarse, fine = (float(np.median(spread[dx])) for dx in (0.02, 0.01))
+        assert abs(fine) < abs(coarse), f"medians: dx = 0.01 {fine:+.1%}, 0.02 {coarse:+.1%}"
 
 
 def test_front_reaches_far_wall(lock):
