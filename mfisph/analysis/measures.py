@@ -79,11 +79,12 @@ def _fit_frames(ds, xf, window):
             & np.isfinite(xf))
 
 
-def head_speed(ds, heavy=0, window=HEAD_WINDOW):
+def head_speed(ds, heavy=0, window=HEAD_WINDOW, xf=None):
     """Least-squares slope of :func:`front_series` over ``window`` (cut where the front passes
-    :data:`FAR_WALL_FRACTION` of the tank length), m/s; NaN with fewer than 3 frames."""
+    :data:`FAR_WALL_FRACTION` of the tank length), m/s; NaN with fewer than 3 frames.
+    ``xf``: the run's front series when the caller has it already."""
     t = ds["time"].values
-    xf = front_series(ds, heavy)
+    xf = front_series(ds, heavy) if xf is None else xf
     sel = _fit_frames(ds, xf, window)
     return float(np.polyfit(t[sel], xf[sel], 1)[0]) if sel.sum() >= 3 else np.nan
 
@@ -94,7 +95,7 @@ heavy layer: wide enough that a column's particle count is a smooth thickness, n
 the tank's first seiche modes."""
 
 
-def free_surface_drift(ds, heavy=0, window=HEAD_WINDOW):
+def free_surface_drift(ds, heavy=0, window=HEAD_WINDOW, xf=None):
     """What the free surface's seiche adds to the head speed of :func:`head_speed`, m/s
     (0 under a lid): the rigid-lid theory of :func:`theory_head_speed` plus this is the
     reference of a release under a free surface.
@@ -105,13 +106,14 @@ def free_surface_drift(ds, heavy=0, window=HEAD_WINDOW):
     and the drift is the change that displacement makes to the fitted slope (same frames,
     same least squares). The seiche is a tank-scale wave, so the heavy layer's smaller-scale
     errors hardly enter; how the front reacts to the flow at the bed is taken as one to one.
+    ``xf``: the run's front series when the caller has it already.
     """
     from mfisph.theory import baroclinic_pressure, free_surface_bed_velocity
 
     if not int(ds.attrs.get("free_surface", 1)):
         return 0.0
     t = ds["time"].values
-    xf = front_series(ds, heavy)
+    xf = front_series(ds, heavy) if xf is None else xf
     sel = _fit_frames(ds, xf, window)
     if sel.sum() < 3:
         return np.nan

@@ -121,9 +121,9 @@ def front_dataset(ds, heavy=0) -> xr.Dataset:
                                 "front is measured"})},
         attrs=_attrs(ds, "Dense-front position of an mfisph run") | {
             "featureType": "timeSeries",
-            "head_speed_m_s": head_speed(ds, heavy),
+            "head_speed_m_s": head_speed(ds, heavy, xf=xf),
             "theory_head_speed_m_s": theory_head_speed(ds, heavy),
-            "free_surface_drift_m_s": free_surface_drift(ds, heavy),
+            "free_surface_drift_m_s": free_surface_drift(ds, heavy, xf=xf),
             "head_speed_window_s": f"{HEAD_WINDOW[0]:g} - {HEAD_WINDOW[1]:g} (least squares)",
             "fluid_x_end_m": fluid_extent(ds)[1]})
     return res

@@ -67,9 +67,9 @@ def summarise(files, reference, out_csv, times=None):
             "wall_time_s": float(ds.attrs["wall_time_s"]),
             "particle_steps_per_s": float(ds.attrs["particle_steps_per_s"]),
             "peak_memory_mb": float(ds.attrs.get("peak_memory_mb", np.nan)),
-            "front_speed": head_speed(ds),
+            "front_speed": head_speed(ds, xf=xf),
             "theory_speed": theory_head_speed(ds),
-            "free_surface_drift": free_surface_drift(ds),
+            "free_surface_drift": free_surface_drift(ds, xf=xf),
             "outcome": "finished",
         }
         for name, v in phases.items():

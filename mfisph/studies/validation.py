@@ -21,6 +21,7 @@ import numpy as np
 from mfisph.analysis.measures import (
     fluid_mask,
     free_surface_drift,
+    front_series,
     head_speed,
     theory_head_speed,
 )
@@ -41,9 +42,10 @@ def _run_row(path):
     depth = float(y0[isf].max()) + 0.5 * dx
     lock = float(x0[heavy].max() - x0[isf].min()) + dx
     g = float(np.hypot(*np.atleast_1d(ds.attrs["gravity"]).astype(float)))
-    u = head_speed(ds)
+    xf = front_series(ds)
+    u = head_speed(ds, xf=xf)
     theory = theory_head_speed(ds)
-    drift = free_surface_drift(ds)
+    drift = free_surface_drift(ds, xf=xf)
     scale = math.sqrt(g * (rho_h - rho_l) / rho_l * depth)
     lid = not int(ds.attrs.get("free_surface", 1))
     ds.close()
