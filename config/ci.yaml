@@ -19,6 +19,9 @@ benchmark:
   ppe_rtol: [1.0e-4]
   scaling_dx: [0.05, 0.04]
   scaling_steps: 5
+  ppe_dx: 0.04
+  ppe_t_capture: 0.05
+  ppe_systems: 3
 stress:
   dx: 0.04
   t_end: 0.3

@@ -23,9 +23,13 @@ benchmark:
   knob_dx: [0.02, 0.01]
   cfl: [0.05, 0.2]
   ppe_rtol: [1.0e-4, 1.0e-6]
-  # per-step cost against particle count (2.5e3 to 4e4 fluid particles), both thread counts
-  scaling_dx: [0.01, 0.0071, 0.005, 0.0035, 0.0025]
+  # per-step cost against particle count (2.5e3 to 1.6e5 fluid particles), both thread counts
+  scaling_dx: [0.01, 0.0071, 0.005, 0.0035, 0.0025, 0.0018, 0.00125]
   scaling_steps: 40
+  # PPE solver routes timed on 20 consecutive systems of this run after t_capture (s)
+  ppe_dx: 0.005
+  ppe_t_capture: 0.5
+  ppe_systems: 20
 # `snakemake -j2 stress`: the stability envelope
 stress:
   dx: 0.02

@@ -114,6 +114,18 @@ def _scaling(args):
     return 0
 
 
+def _ppe_bench(args):
+    from mfisph.studies.ppe_routes import ppe_routes
+
+    rows = ppe_routes(args.scene, args.out, dx=args.dx, t_capture=args.t_capture,
+                      n_systems=args.systems, repeats=args.repeats)
+    for r in rows:
+        print(f"{r['route']:26s} {r['iterations_per_solve']:5.1f} iterations, "
+              f"{r['preconditioner_calls_per_solve']:5.1f} preconditioner calls, "
+              f"{r['ms_per_solve']:6.1f} ms per solve (set-up {r['setup_ms']:.0f} ms)")
+    return 0
+
+
 def add_commands(sub):
     pc = sub.add_parser("scaling", help="per-step cost against particle count")
     pc.add_argument("scene")
@@ -125,6 +137,14 @@ def add_commands(sub):
     pc.add_argument("--steps", type=int, default=40)
     pc.add_argument("--repeats", type=int, default=3)
     pc.set_defaults(handler=_scaling)
+    pr = sub.add_parser("ppe-bench", help="PPE solver routes timed on a run's own systems")
+    pr.add_argument("scene")
+    pr.add_argument("--out", required=True)
+    pr.add_argument("--dx", type=float, default=0.005)
+    pr.add_argument("--t-capture", type=float, default=0.5)
+    pr.add_argument("--systems", type=int, default=20)
+    pr.add_argument("--repeats", type=int, default=3)
+    pr.set_defaults(handler=_ppe_bench)
     pk = sub.add_parser("skip-bench", help="what skipping unneeded terms saves, per step")
     pk.add_argument("--scenes", default="config/scenes")
     pk.add_argument("--out", required=True)

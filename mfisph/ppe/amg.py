@@ -289,15 +289,18 @@ class Hierarchy:
     """A smoothed-aggregation hierarchy in flat arrays, ready for the compiled solve.
 
     ``max_coarse`` unknowns or fewer on the coarsest level, solved by a dense inverse. The
-    set-up is deterministic: the same matrix gives the same hierarchy.
+    set-up is deterministic: the same matrix gives the same hierarchy. ``symmetric`` builds
+    pyamg's symmetric hierarchy (restriction = prolongation transposed), so that a V-cycle is
+    a symmetric preconditioner for a symmetric matrix (CG); the PPE as assembled is not
+    symmetric (its dummy mapping), so the solver uses the default.
     """
 
-    def __init__(self, A, max_coarse: int = 50, theta: float = 0.0):
+    def __init__(self, A, max_coarse: int = 50, theta: float = 0.0, symmetric: bool = False):
         # 'local' weighting bounds the Jacobi prolongation smoother row by row instead of
         # estimating a spectral radius from random vectors: 28 instead of 50 ms per set-up at
         # 10^4 unknowns, +0.8 iterations per solve, and no random numbers at all
         ml = pyamg.smoothed_aggregation_solver(
-            A, symmetry="nonsymmetric", max_coarse=max_coarse,
+            A, symmetry="symmetric" if symmetric else "nonsymmetric", max_coarse=max_coarse,
             strength=("symmetric", {"theta": theta}),
             smooth=("jacobi", {"omega": 4.0 / 3.0, "weighting": "local"}))
         levels = ml.levels

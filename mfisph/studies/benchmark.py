@@ -193,11 +193,46 @@ def skip_savings(scene_dir, out_csv, dx=0.02, t_end=0.5, repeats=3):
     return rows
 
 
+SCALING_TARGET_EXPONENT = 1.1
+"""The per-step cost may grow no faster than N^this from 2.5e3 to 1.6e5 particles (issue 10)."""
+SCALING_TARGET_THROUGHPUT = 6e5
+"""Fluid particle-steps per second aimed for at 1e4 particles on 2 threads (issue 10)."""
+
+
+def _rss_mb() -> float:
+    """Resident memory of this process now, MB (Linux ``/proc``; NaN elsewhere)."""
+    try:
+        pages = int(Path("/proc/self/statm").read_text().split()[1])
+    except (OSError, IndexError, ValueError):
+        return float("nan")
+    import os
+
+    return pages * os.sysconf("SC_PAGE_SIZE") / 2**20
+
+
+def _peak_rss_mb() -> float:
+    """Peak resident memory of this process so far, MB (``ru_maxrss``; NaN where absent)."""
+    try:
+        import resource
+    except ImportError:
+        return float("nan")
+    import sys
+
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return peak / 2**20 if sys.platform == "darwin" else peak / 2**10
+
+
 def scaling(scene_path, out_csv, out_png, dxs=(0.01, 0.0071, 0.005, 0.0035, 0.0025),
             warmup=30, steps=40, repeats=3):
     """Per-step cost against particle count: the lock exchange advanced ``warmup`` steps from
     rest, then ``repeats`` blocks of ``steps`` steps timed; medians to a CSV, a log-log plot
-    with the fitted exponent, and the exponent returned. Threads: whatever Numba is given."""
+    with the fitted exponent, and the exponent returned. Threads: whatever Numba is given.
+
+    Memory: ``peak_rss_mb`` is the process's peak resident memory once a size is done, and
+    ``bytes_per_particle`` that peak less the resident memory before the first model was
+    built (interpreter, libraries, compiled kernels), per particle (fluid and solid). Sizes
+    run in the order given and each model is freed before the next, so in a fresh process
+    (as ``mfisph scaling`` runs) with ascending sizes the peak of each row is its own."""
     import time
 
     import numba
@@ -208,6 +243,7 @@ def scaling(scene_path, out_csv, out_png, dxs=(0.01, 0.0071, 0.005, 0.0035, 0.00
 
     rows = []
     blas = threadpool_limits(limits=1, user_api="blas")  # as simulation.run does
+    base_mb = _rss_mb()
     for dx in dxs:
         scene = load_scene(scene_path).with_run_options(dx=dx)
         model = Model.from_scene(scene)
@@ -232,7 +268,11 @@ def scaling(scene_path, out_csv, out_png, dxs=(0.01, 0.0071, 0.005, 0.0035, 0.00
                "ppe_iterations_per_step": float(np.median(its))}
         for k in phases[0]:
             row[f"ms_{k}"] = 1e3 * float(np.median([p[k] for p in phases]))
+        peak = _peak_rss_mb()
+        row["peak_rss_mb"] = peak
+        row["bytes_per_particle"] = (peak - base_mb) * 2**20 / model.particles.n
         rows.append(row)
+        del model
     blas.restore_original_limits()
     n = np.array([r["n_fluid"] for r in rows], float)
     t = np.array([r["ms_per_step_median"] for r in rows])
@@ -246,7 +286,8 @@ def scaling(scene_path, out_csv, out_png, dxs=(0.01, 0.0071, 0.005, 0.0035, 0.00
 
 
 def scaling_plot(rows, out_png):
-    """Log-log per-step cost against N, with the phase split and the issue-4 targets."""
+    """Left: log-log per-step cost against N, with the phase split and the targets above.
+    Right: PPE iterations per step and resident memory per particle against N."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -256,19 +297,37 @@ def scaling_plot(rows, out_png):
     n = np.array([float(r["n_fluid"]) for r in rows])
     t = np.array([float(r["ms_per_step_median"]) for r in rows])
     expo = float(np.polyfit(np.log(n), np.log(t), 1)[0])
-    fig, ax = plt.subplots(figsize=(5.5, 4))
+    fig, (ax, ai) = plt.subplots(1, 2, figsize=(10, 4))
     ax.loglog(n, t, "o-", label=f"mfisph, {rows[0]['threads']} thread(s): N^{expo:.2f}")
     for key, lab in (("ms_ppe_solve", "PPE solve"), ("ms_neighbours", "neighbours")):
         ax.loglog(n, [float(r[key]) for r in rows], ".--", label=lab)
-    ax.loglog(n, t[0] * (n / n[0]) ** 1.15, "k:", label="N^1.15 (target bound)")
-    ax.loglog(n, n / 5e5 * 1e3, "r:", label="5e5 particle-steps/s (target)")
-    ax.xaxis.set_minor_formatter(mticker.NullFormatter())
-    ax.set_xticks(n)
-    ax.set_xticklabels([f"{v:.3g}" for v in n])
-    ax.set_xlabel("fluid particles N")
+    ax.loglog(n, t[0] * (n / n[0]) ** SCALING_TARGET_EXPONENT, "k:",
+              label=f"N^{SCALING_TARGET_EXPONENT:g} from the smallest (target bound)")
+    ax.loglog(n, n / SCALING_TARGET_THROUGHPUT * 1e3, "r:",
+              label=f"{SCALING_TARGET_THROUGHPUT:.0e} particle-steps/s (target)")
     ax.set_ylabel("wall time per step (ms)")
-    ax.grid(alpha=0.3, which="both")
+    ax.set_title("cost per step", fontsize=9)
     ax.legend(fontsize=7)
+    ai.semilogx(n, [float(r["ppe_iterations_per_step"]) for r in rows], "o-", color="C3",
+                label="PPE iterations per step")
+    ai.axhline(10, color="C3", ls=":", lw=1, label="10 iterations (target bound)")
+    ai.set_ylim(0, None)
+    ai.set_ylabel("PPE iterations per step", color="C3")
+    mem = ai.twinx()
+    mem.semilogx(n, [float(r.get("bytes_per_particle", np.nan)) / 1e3 for r in rows], "s--",
+                 color="C4", label="resident memory per particle")
+    mem.set_ylim(0, None)
+    mem.set_ylabel("resident memory per particle (kB; includes fixed costs)", color="C4")
+    ai.set_title("solver iterations and memory", fontsize=9)
+    lines = ai.get_legend_handles_labels()
+    more = mem.get_legend_handles_labels()
+    ai.legend(lines[0] + more[0], lines[1] + more[1], fontsize=7, loc="upper center")
+    for a in (ax, ai):
+        a.xaxis.set_minor_formatter(mticker.NullFormatter())
+        a.set_xticks(n)
+        a.set_xticklabels([f"{v:.3g}" for v in n], fontsize=7)
+        a.set_xlabel("fluid particles N")
+        a.grid(alpha=0.3, which="both")
     fig.tight_layout()
     from mfisph.analysis.figures import save
 

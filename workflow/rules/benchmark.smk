@@ -31,6 +31,7 @@ rule benchmark:
         reference=traj(MAIN_LE[min(MAIN_LE)]),
         skip=f"{RES}/benchmark/skip_savings.csv",
         scaling=expand(f"{RES}/benchmark/scaling_{{t}}thread.csv", t=[1, 2]),
+        ppe=f"{RES}/benchmark/ppe_routes.csv",
     output:
         table=f"{RES}/benchmark/runtime_vs_error.csv",
         plot=report(f"{RES}/benchmark/pareto.png", caption="../report/pareto.rst",
@@ -82,3 +83,26 @@ rule scaling:
     shell:
         "NUMBA_NUM_THREADS={threads} mfisph scaling {input.scene} --dx {params.dx} "
         "--steps {params.steps} --out {output.table} --plot {output.plot} > {log} 2>&1"
+
+
+rule ppe_routes:
+    """PPE solver routes (production AMG-BiCGSTAB, CG on the symmetric form, a reused sparse
+    factorisation, an extrapolated start) timed on consecutive systems of one run."""
+    conda:
+        "../envs/mfisph.yaml"
+    input:
+        scene="config/scenes/lock_exchange.yaml",
+    output:
+        f"{RES}/benchmark/ppe_routes.csv",
+    log:
+        f"{RES}/logs/ppe_routes.log",
+    params:
+        dx=BENCH.get("ppe_dx", 0.005),
+        t=BENCH.get("ppe_t_capture", 0.5),
+        n=BENCH.get("ppe_systems", 20),
+    threads: 2
+    resources:
+        mem_mb=3000,
+    shell:
+        "NUMBA_NUM_THREADS={threads} mfisph ppe-bench {input.scene} --dx {params.dx} "
+        "--t-capture {params.t} --systems {params.n} --out {output} > {log} 2>&1"

@@ -29,6 +29,9 @@ properties:
       ppe_rtol: {type: array, items: {type: number, exclusiveMinimum: 0}}
       scaling_dx: {type: array, minItems: 2, items: {type: number, exclusiveMinimum: 0}}
       scaling_steps: {type: integer, minimum: 1}
+      ppe_dx: {type: number, exclusiveMinimum: 0}
+      ppe_t_capture: {type: number, minimum: 0}
+      ppe_systems: {type: integer, minimum: 2}
   stress:
     type: object
     additionalProperties: false

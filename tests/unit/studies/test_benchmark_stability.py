@@ -2,6 +2,7 @@
 
 import csv
 
+import numpy as np
 import pytest
 from conftest import SCENES
 
@@ -68,4 +69,7 @@ def test_scaling_table_and_exponent(tmp_path):
         phases = sum(r[k] for k in r if k.startswith("ms_") and k != "ms_per_step_median"
                      and not k.startswith("ms_per_step"))
         assert 0.5 * r["ms_per_step_median"] < phases <= 1.05 * r["ms_per_step_max"]
+        # the peak is the whole test process's (earlier tests included), so only its
+        # presence is checked here; the CLI runs the sizes in a fresh process
+        assert r["peak_rss_mb"] > 0 and np.isfinite(r["bytes_per_particle"])
     assert (tmp_path / "s.png").stat().st_size > 5000

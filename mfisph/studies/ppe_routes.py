@@ -1,0 +1,252 @@
+"""PPE solver routes compared on the systems of a real run (``mfisph ppe-bench``).
+
+The run's own solver (:class:`~mfisph.ppe.pressure.PressureSolver`: smoothed-aggregation
+AMG preconditioning compiled BiCGSTAB, hierarchy reused and refreshed, warm start) is timed
+on a sequence of captured PPE systems against the routes issue 10 asks about:
+
+``bicgstab_amg``
+    the production solver, compiled end to end (two V-cycles per iteration);
+``bicgstab_amg_py`` / ``cg_amg_symmetric``
+    the same V-cycle driven by SciPy's BiCGSTAB on today's matrix, and by SciPy's CG on the
+    *symmetric* PPE in which each wall row also carries the equations of the dummies that
+    mirror it (the Galerkin elimination Q^T V A Q of the constraint P_dummy = P_wall, with
+    a symmetric hierarchy): one V-cycle per iteration. Both Python-driven, so the two
+    compare like for like (the Python overhead is ~0.1 ms of a ~1.5 ms iteration);
+``bicgstab_lu_stale``
+    SuperLU of the first system of the block as the preconditioner of BiCGSTAB for the
+    following ones (a sparse factorisation every k steps);
+``bicgstab_amg_extrapolated``
+    the production solver started from 2 p(n-1) - p(n-2) instead of p(n-1).
+
+Every route is judged on the true relative residual ||b - A p|| / ||b|| <= ``rtol``; the
+captured systems are the run's, so the iteration counts are the run's too.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from mfisph.case.particles import KIND_DUMMY
+from mfisph.io.tables import write_rows
+
+
+def capture(scene_path, dx, t_capture, n_systems, turbulence="on"):
+    """Run the scene to ``t_capture`` (s) and record the next ``n_systems`` PPE systems:
+    a list of dicts with the CSR system as assembled, the solver's warm start and what the
+    symmetric form needs (neighbour list, pair coefficients, densities, Dirichlet flags,
+    source). Returns (systems, model)."""
+    from mfisph.case.scene import load_scene
+    from mfisph.simulation.model import Model
+
+    scene = load_scene(scene_path).with_run_options(dx=dx, turbulence=turbulence)
+    model = Model.from_scene(scene)
+    systems = []
+    t = [0.0]
+    assemble = model.ppe.assemble
+
+    def recording(ps, nb, geom, surface, source):
+        system = assemble(ps, nb, geom, surface, source)
+        if t[0] >= t_capture and len(systems) < n_systems:
+            guess = model.ppe.solver.guess
+            systems.append({"csr": tuple(a.copy() for a in system),
+                            "guess": None if guess is None else guess.copy(),
+                            "offsets": nb[0].copy(), "nbr": nb[1].copy(),
+                            "dwr": geom[3].copy(), "rho": ps.rho.copy(),
+                            "surface": surface.copy(), "source": source.copy()})
+        return system
+
+    model.ppe.assemble = recording
+    while len(systems) < n_systems:
+        dt, _ = model.time_step(10.0)
+        model.step(dt)
+        t[0] += dt
+    model.ppe.assemble = assemble
+    return systems, model
+
+
+def csr(system):
+    indptr, indices, data, rhs = system
+    n = rhs.shape[0]
+    return sp.csr_matrix((data, indices, indptr), shape=(n, n)), rhs
+
+
+def symmetric_system(rec, ps, row_of):
+    """The Galerkin form of the captured PPE: Q^T V A Q p = Q^T V s with A the eq-12
+    Laplacian over every particle (dummies as unknowns of their own), V the particle volumes
+    and Q the map from the PPE's unknowns (fluid and wall particles) to particles (a dummy
+    takes its wall parent's row). Rows of Dirichlet particles become identity rows with
+    their columns dropped, as in :func:`mfisph.ppe.pressure.assemble`. Symmetric to
+    round-off; the same P = 0 rows and the same fluid rows (times V) as today's matrix."""
+    offsets, nbr, dwr, rho = rec["offsets"], rec["nbr"], rec["dwr"], rec["rho"]
+    n = ps.n
+    a = np.repeat(np.arange(n), np.diff(offsets))
+    c = -(ps.vol[a] * ps.vol[nbr]) * 4.0 / (rho[a] + rho[nbr]) * dwr  # > 0 for close pairs
+    owner = np.where(ps.kind == KIND_DUMMY, ps.parent, np.arange(n))
+    ra, rb = row_of[owner[a]], row_of[owner[nbr]]
+    nrows = int(row_of.max()) + 1
+    keep = (ra >= 0) & (rb >= 0) & (ra != rb)
+    ra, rb, c = ra[keep], rb[keep], c[keep]
+    off = sp.coo_matrix((-c, (ra, rb)), shape=(nrows, nrows)).tocsr()
+    diag = np.bincount(ra, weights=c, minlength=nrows)
+    fixed = np.zeros(nrows, dtype=bool)
+    rows = row_of >= 0
+    fixed[row_of[rows]] = rec["surface"][rows]
+    free = sp.diags((~fixed).astype(float))
+    G = (free @ off @ free + sp.diags(np.where(diag > 0.0, diag, 1.0))).tocsr()
+    G.sort_indices()
+    member = row_of[owner]
+    rhs = -np.bincount(member[member >= 0], weights=(ps.vol * rec["source"])[member >= 0],
+                       minlength=nrows)
+    rhs[fixed] = 0.0
+    return G, rhs
+
+
+def _true_residual(A, b, x):
+    return float(np.linalg.norm(b - A @ x) / np.linalg.norm(b))
+
+
+def _vcycle_operator(h):
+    from mfisph.ppe.amg import Levels, Work, _vcycle
+
+    levels = Levels(h._a, h._p, h._r, h.diag, h.vo, h.cinv)
+    tot = int(h.vo[-1])
+    work = Work(np.zeros(tot), np.zeros(tot), np.zeros(tot), np.zeros(tot))
+    n = int(h.vo[1])
+
+    def apply(b):
+        out = np.empty(n)
+        _vcycle(levels, np.ascontiguousarray(b, dtype=np.float64), out, work)
+        return out
+
+    return spla.LinearOperator((n, n), matvec=apply)
+
+
+def _krylov(method, A, b, x0, M, rtol, maxiter):
+    """SciPy's CG / BiCGSTAB until the *true* residual meets rtol (restarting, as the
+    production solver does). Returns (x, iterations, true residual, preconditioner calls)."""
+    calls = [0]
+
+    def counted(v):
+        calls[0] += 1
+        return M.matvec(v)
+
+    iterations = [0]
+
+    def step(_xk):
+        iterations[0] += 1
+
+    Mc = spla.LinearOperator(A.shape, matvec=counted)
+    x = np.array(x0, dtype=float, copy=True)
+    for _ in range(5):
+        x, _ = method(A, b, x0=x, rtol=rtol, maxiter=maxiter - iterations[0], M=Mc,
+                      callback=step)
+        its = iterations[0]
+        res = _true_residual(A, b, x)
+        if res <= rtol or its >= maxiter:
+            break
+    return x, its, res, calls[0]
+
+
+def compare(systems, ps, row_of, theta, rtol=1e-8, maxiter=200):
+    """Time each route over the captured sequence (hierarchy or factor built on the first
+    system, refreshed or reused for the rest, as the run does). Returns one row per route."""
+    from mfisph.ppe.amg import Hierarchy
+
+    plain = [csr(s["csr"]) for s in systems]
+    sym = [symmetric_system(s, ps, row_of) for s in systems]
+    guess0 = systems[0]["guess"]
+    x_first = guess0 if guess0 is not None else np.zeros(plain[0][1].shape[0])
+    rows = []
+
+    def record(route, matrix, its, pcalls, seconds, setup, res, note):
+        rows.append({"route": route, "matrix": matrix, "systems": len(systems),
+                     "iterations_per_solve": float(np.mean(its)),
+                     "preconditioner_calls_per_solve": float(np.mean(pcalls)),
+                     "ms_per_solve": 1e3 * seconds / len(systems),
+                     "setup_ms": 1e3 * setup, "worst_true_residual": float(max(res)),
+                     "note": note})
+
+    # the production solver, and the same with an extrapolated start
+    for route, extrapolate in (("bicgstab_amg", False), ("bicgstab_amg_extrapolated", True)):
+        t0 = time.perf_counter()
+        h = Hierarchy(plain[0][0], theta=theta)
+        setup = time.perf_counter() - t0
+        hist, its, res, total = [x_first], [], [], 0.0
+        for k, (A, b) in enumerate(plain):
+            x0 = 2 * hist[-1] - hist[-2] if extrapolate and len(hist) > 1 else hist[-1]
+            t0 = time.perf_counter()
+            if k:
+                h.refresh(A)
+            x, n_it, _ = h.solve(A, b, x0, rtol, maxiter)
+            total += time.perf_counter() - t0
+            its.append(n_it)
+            res.append(_true_residual(A, b, x))
+            hist.append(x)
+        record(route, "mirrored dummies", its, [2 * i for i in its], total, setup, res,
+               "compiled, 2 V-cycles per iteration")
+
+    # like-for-like Python-driven Krylov: BiCGSTAB on today's matrix, CG on the symmetric one
+    for route, matrices, method, symmetric in (
+            ("bicgstab_amg_py", plain, spla.bicgstab, False),
+            ("cg_amg_symmetric", sym, spla.cg, True)):
+        t0 = time.perf_counter()
+        h = Hierarchy(matrices[0][0], theta=theta, symmetric=symmetric)
+        setup = time.perf_counter() - t0
+        x, its, pc, res, total = x_first, [], [], [], 0.0
+        for k, (A, b) in enumerate(matrices):
+            t0 = time.perf_counter()
+            if k:
+                h.refresh(A)
+            x, n_it, r, calls = _krylov(method, A, b, x, _vcycle_operator(h), rtol, maxiter)
+            total += time.perf_counter() - t0
+            its.append(n_it)
+            pc.append(calls)
+            res.append(r)
+        record(route, "symmetric (Galerkin wall rows)" if symmetric else "mirrored dummies",
+               its, pc, total, setup, res, "SciPy-driven, same compiled V-cycle")
+
+    # a sparse factorisation of the first system, reused as the preconditioner
+    t0 = time.perf_counter()
+    lu = spla.splu(plain[0][0].tocsc())
+    setup = time.perf_counter() - t0
+    M = spla.LinearOperator(plain[0][0].shape, matvec=lu.solve)
+    x, its, pc, res, total = x_first, [], [], [], 0.0
+    for A, b in plain:
+        t0 = time.perf_counter()
+        x, n_it, r, calls = _krylov(spla.bicgstab, A, b, x, M, rtol, maxiter)
+        total += time.perf_counter() - t0
+        its.append(n_it)
+        pc.append(calls)
+        res.append(r)
+    record("bicgstab_lu_stale", "mirrored dummies", its, pc, total, setup, res,
+           f"SuperLU of the first system (fill {lu.L.nnz + lu.U.nnz} non-zeros)")
+    return rows
+
+
+def ppe_routes(scene_path, out_csv, dx=0.005, t_capture=0.5, n_systems=20, repeats=3):
+    """Capture ``n_systems`` consecutive PPE systems of the scene at ``dx`` after
+    ``t_capture`` s, then time every route ``repeats`` times; the CSV keeps each route's
+    median time (and its iteration counts, which do not vary between repeats)."""
+    from threadpoolctl import threadpool_limits
+
+    # one BLAS thread, as a run has: idle OpenBLAS threads spinning beside Numba's doubled
+    # the cost of every route on 2 cores
+    with threadpool_limits(limits=1, user_api="blas"):
+        systems, model = capture(scene_path, dx, t_capture, n_systems)
+        ps, row_of = model.particles, model.ppe.row_of
+        theta = model.numerics.ppe_amg_theta
+        runs = [compare(systems, ps, row_of, theta) for _ in range(repeats)]
+    rows = []
+    for i, row in enumerate(runs[0]):
+        row = dict(row)
+        row["ms_per_solve"] = float(np.median([r[i]["ms_per_solve"] for r in runs]))
+        row["setup_ms"] = float(np.median([r[i]["setup_ms"] for r in runs]))
+        row.update(dx=dx, t_capture=t_capture, unknowns=int(systems[0]["csr"][3].shape[0]),
+                   nonzeros=int(systems[0]["csr"][1].shape[0]), rtol=1e-8, repeats=repeats)
+        rows.append(row)
+    write_rows(rows, out_csv, first="route")
+    return rows
