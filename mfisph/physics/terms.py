@@ -148,9 +148,8 @@ class ContinuitySource:
     continuity (owned here, 1/m^2) instead of summed, plus the divergence of the predicted
     velocity. The summed n* of a disordered or truncated support (n = 0.995 n0 on the second
     row below the surface) reads as a density error no displacement can remove; n_int only
-    changes when the flow compresses. Wall and dummy particles keep n0: they do not move, so
-    their rows carry the divergence term only. ``reinit`` > 0 pulls n_int towards the summed
-    density where the support is full (``density_reinit``).
+    changes when the flow compresses. ``reinit`` > 0 pulls n_int towards the summed density
+    where the support is full (``density_reinit``).
     """
 
     def __init__(self, n0: float, n: int, relaxation: float, reinit: float):
@@ -173,10 +172,7 @@ class ContinuitySource:
             n_new[full] += self.reinit * (n_star[full] - n_new[full])
         self.n_int = n_new
         self.n_int[surface] = self.n0
-        # wall and dummy particles never move, so their volume never changes: integrating
-        # the fluid's divergence at them let the wall rows' density term drift by 1-1.5 %
-        # in 1 s and act as a spurious pressure source at every wall
-        self.n_int[ps.nfluid:] = self.n0
+        self.n_int[ps.kind == KIND_DUMMY] = self.n0
 
     def moved(self, ps, nb, geom, sx, sy):
         """The particles were shifted by (sx, sy): n(r + dr) = n + dr . grad n."""

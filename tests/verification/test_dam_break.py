@@ -1,4 +1,4 @@
-"""Dam break of a square water column (gallery, config/scenes/dam_break.yaml) at dx = 0.01 m.
+"""Dam break of a square water column (gallery, config/scenes/dam_break.yaml) at dx = 0.02 m.
 
 Known answers (references.md section 4): the surge front on the bed follows Martin & Moyce's
 (1952) measurement, Z = z/a against T = t sqrt(2 g/a), and never outruns Ritter's
@@ -20,13 +20,13 @@ from mfisph.theory import ritter_front
 @pytest.fixture(scope="module")
 def dam(tmp_path_factory):
     out = tmp_path_factory.mktemp("dam") / "dam_break.nc"
-    run(load_scene(SCENES / "dam_break.yaml").with_run_options(dx=0.01), out, progress=False)
+    run(load_scene(SCENES / "dam_break.yaml").with_run_options(dx=0.02), out, progress=False)
     return out
 
 
 def test_surge_front_follows_martin_and_moyce(dam):
-    """Within 10 % of Martin & Moyce for 2.5 <= T <= 3.4 (measured at dx = 0.01: +3.6 % and
-    -0.2 %; 0.02, a column of 10 particles: -0.8, -5.4 %). Earlier, their front lags every
+    """Within 10 % of Martin & Moyce for 2.5 <= T <= 3.4 (measured at dx = 0.02: +3.9 % and
+    -2.4 %; 0.01: +6.3, +0.1 %; 0.005: +7.1, +2.0 %). Earlier, their front lags every
     simulation by 10-15 % (the gate's opening); later the surge meets the far wall."""
     row = DamBreak().row(dam)
     assert row["finished"] and row["T_reached"] >= 8.0

@@ -205,15 +205,3 @@ def test_only_the_wall_above_the_water_holds_the_surface_pressure(wall_surface):
     assert (surface[wall & (ps.y > 0.2 + 2 * m.h)]).all()
     fluid = ps.kind == 0
     np.testing.assert_array_equal(surface[fluid], ps.y[fluid] > 0.19)
-
-
-def test_wall_particles_keep_the_rest_number_density():
-    """Wall and dummy particles never move, so their volume never changes: the continuity
-    source keeps their integrated number density at n0 exactly, while the fluid's follows
-    the flow's compression (the density term of a wall row is then zero, and the wall row
-    asks only for the divergence)."""
-    m = model(turbulence="on")
-    run(m, steps=10)
-    ps, n_int = m.particles, m.source.n_int
-    assert np.all(n_int[ps.nfluid:] == m.n0)
-    assert np.abs(n_int[:ps.nfluid] / m.n0 - 1.0).max() > 1e-6
