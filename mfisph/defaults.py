@@ -121,6 +121,25 @@ class Numerics:
         2012) extrapolation instead leaks at the bed corners of the lock exchange.
     density_relaxation : float
         Weight of the density-invariant term (1 = the paper's eq 7). Default 1.0.
+    wall_density : str
+        With the continuity source, what the wall particles' number density does:
+        ``"integrated"`` by continuity like the fluid's (the fluid's divergence at the wall
+        particle), or ``"rest"``: held at n0, since a wall particle never moves and its volume
+        never changes. Default ``"integrated"``. Integrated, it drifts by 1-1.5 % in 1 s, and
+        through the density term's 1/dt^2 that drift is a pressure source at every wall:
+        ``"rest"`` removes it and with it most of the energy the lock exchange creates
+        (medians over cfl = 0.09 / 0.1 / 0.11, to 1.1 s: gain 0.00 / 0.36 / 1.43 % of the
+        released PE at dx = 0.02 / 0.01 / 0.005 against 1.5 / 2.7 / 2.2 %; head speed
+        -9.7 / -8.8 / -7.7 % against 0.446 m/s, against -15.9 / -9.8 / -6.2 %; under the lid,
+        one run each, -17.4 / -9.0 % against -15.5 / -8.6 % of the theory for the lattice's
+        depth). It is not the default because the dx = 0.005 lock exchange to 2.155 s
+        diverges with it at t = 1.906 s at cfl = 0.1 (cfl = 0.09 and 0.11 run through): the
+        finest run is as marginally stable as with ``"integrated"`` (see ``ppe_amg_theta``)
+        and fails on another draw; and its coarse gallery runs sit at their tests' edges
+        (dam break at dx = 0.02: the surge front 1.07 dx from the far wall after the impact,
+        the bound one dx; internal seiche at dx = 0.01: period -10.1 %, bound 10 %; at
+        0.005 it is -1.9 % with 18 % amplitude loss per half period, against -2.9 % and
+        22 %). Inactive with the ``"density"`` source.
     compression_only : bool
         Keep only the compressive part of the density error, max(n* - n0, 0), in the PPE
         source (as IISPH does). An expanded particle then asks for no suction, which matters
@@ -175,6 +194,7 @@ class Numerics:
     position_update: str = "central"
     ppe_source: str = "continuity"
     density_relaxation: float = 1.0
+    wall_density: str = "integrated"
     compression_only: bool = True
     pressure_floor: str = "everywhere"
     wall_guard: bool = True
@@ -199,7 +219,7 @@ class Numerics:
         if self.ppe_source != "density":
             off.add("compression_only")
         else:
-            off.add("density_reinit")
+            off.update({"density_reinit", "wall_density"})
         if self.ppe_solver != "amg":
             off.update({"ppe_rebuild_every", "ppe_rtol", "ppe_maxiter", "ppe_amg_theta"})
         return off
@@ -213,6 +233,7 @@ CHOICES = {
     "pressure_gradient": ("local_symmetric", "volume_symmetric", "difference"),
     "pressure_floor": ("everywhere", "near_surface", "none"),
     "wall_surface": ("fill", "dry"),
+    "wall_density": ("integrated", "rest"),
 }
 
 NU_WATER = 1.0e-6

@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from mfisph.case.particles import KIND_DUMMY
+from mfisph.case.particles import KIND_DUMMY, KIND_FLUID
 from mfisph.physics.operators import (
     fluid_solid_density,
     highest_fluid_neighbour,
@@ -149,14 +149,18 @@ class ContinuitySource:
     velocity. The summed n* of a disordered or truncated support (n = 0.995 n0 on the second
     row below the surface) reads as a density error no displacement can remove; n_int only
     changes when the flow compresses. ``reinit`` > 0 pulls n_int towards the summed density
-    where the support is full (``density_reinit``).
+    where the support is full (``density_reinit``). ``held`` marks the particles whose n_int
+    stays n0: the dummies always, and with ``wall_density = rest`` the wall particles too
+    (they never move, so their volume never changes and their rows carry the divergence
+    term only); otherwise a wall particle integrates the fluid's divergence like a fluid one.
     """
 
-    def __init__(self, n0: float, n: int, relaxation: float, reinit: float):
+    def __init__(self, n0: float, held: np.ndarray, relaxation: float, reinit: float):
         self.n0 = n0
         self.relaxation = relaxation
         self.reinit = reinit
-        self.n_int = np.full(n, n0)
+        self.held = held
+        self.n_int = np.full(held.shape[0], n0)
 
     def rhs(self, ps, nb, geom, n_star, dt):
         div = _fluid_divergence(ps, nb, geom)
@@ -172,7 +176,7 @@ class ContinuitySource:
             n_new[full] += self.reinit * (n_star[full] - n_new[full])
         self.n_int = n_new
         self.n_int[surface] = self.n0
-        self.n_int[ps.kind == KIND_DUMMY] = self.n0
+        self.n_int[self.held] = self.n0
 
     def moved(self, ps, nb, geom, sx, sy):
         """The particles were shifted by (sx, sy): n(r + dr) = n + dr . grad n."""
@@ -224,9 +228,10 @@ class DensitySource:
         pass
 
 
-def make_source(num, n0: float, n: int):
+def make_source(num, n0: float, ps):
     if num.ppe_source == "continuity":
-        return ContinuitySource(n0, n, num.density_relaxation, num.density_reinit)
+        held = (ps.kind != KIND_FLUID) if num.wall_density == "rest" else (ps.kind == KIND_DUMMY)
+        return ContinuitySource(n0, held, num.density_relaxation, num.density_reinit)
     return DensitySource(n0, num.density_relaxation, num.compression_only)
 
 

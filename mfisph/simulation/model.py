@@ -132,7 +132,7 @@ class Model:
                                  scene.gravity)
                      if scene.free_surface
                      else PinnedLevel()),
-            source=make_source(num, n0, ps.n),
+            source=make_source(num, n0, ps),
             ppe=PressureEquation(ps, solver),
             floor=FLOORS[num.pressure_floor](),
             gradient=PressureGradient(num.pressure_gradient),

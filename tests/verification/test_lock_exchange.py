@@ -13,6 +13,7 @@ from conftest import SCENES
 
 from mfisph import load_scene, run
 from mfisph.analysis.measures import (
+    energy_budget,
     fluid_volumes,
     free_surface_drift,
     front_series,
@@ -62,6 +63,40 @@ def spread(lock_fine, tmp_path_factory):
                 ds = open_trajectory(out)
             errs[dx].append(head_speed(ds) / theory_head_speed(ds) - 1.0)
     return errs
+
+
+@pytest.fixture(scope="module")
+def rest_walls(tmp_path_factory):
+    """The release at dx = 0.02 to 1.1 s, cfl = 0.09 / 0.1 / 0.11, with the wall particles
+    held at the rest number density (``wall_density = rest``)."""
+    import dataclasses
+
+    runs = []
+    for cfl in (0.09, 0.1, 0.11):
+        out = tmp_path_factory.mktemp("lock") / f"le_rest_cfl{cfl:g}.nc"
+        sc = load_scene(SCENES / "lock_exchange.yaml").with_run_options(dx=0.02, t_end=1.1)
+        sc = dataclasses.replace(sc, numerics=sc.numerics.replace(cfl=cfl,
+                                                                   wall_density="rest"))
+        run(sc, out, progress=False)
+        runs.append(open_trajectory(out))
+    return runs
+
+
+def _energy_gain(ds):
+    """Largest rise of the fluid's mechanical energy above its start, over the potential
+    energy released (the definition the project is judged by)."""
+    ek, ep, _ = energy_budget(ds)
+    return float((ek + ep).max()) / float(-ep.min())
+
+
+def test_with_walls_at_rest_density_the_release_creates_no_energy(rest_walls):
+    """A viscous release in a closed tank can only lose mechanical energy. With the wall
+    particles held at n0 no frame of the three runs rises above its start by 0.1 % of the
+    released potential energy (measured: 0.00 % in all three; with the default
+    ``wall_density = integrated`` the median is 1.5 %; at dx = 0.01 the medians are 0.36 %
+    and 2.7 %, ``docs/results.md``)."""
+    gains = [_energy_gain(ds) for ds in rest_walls]
+    assert max(gains) < 1e-3, f"energy gains {[f'{g:.2%}' for g in gains]}"
 
 
 def test_head_speed_approaches_the_two_layer_theory(lock, spread):

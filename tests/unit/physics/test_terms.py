@@ -8,7 +8,7 @@ import pytest
 from conftest import SCENES
 
 from mfisph import load_scene
-from mfisph.case.particles import solid_cells
+from mfisph.case.particles import KIND_DUMMY, KIND_WALL, solid_cells
 from mfisph.physics import terms as T
 from mfisph.physics.operators import number_density_gradient, shifting_displacement
 from mfisph.physics.turbulence import NoClosure, SPSClosure
@@ -205,3 +205,17 @@ def test_only_the_wall_above_the_water_holds_the_surface_pressure(wall_surface):
     assert (surface[wall & (ps.y > 0.2 + 2 * m.h)]).all()
     fluid = ps.kind == 0
     np.testing.assert_array_equal(surface[fluid], ps.y[fluid] > 0.19)
+
+
+@pytest.mark.parametrize("wall_density", ["integrated", "rest"])
+def test_wall_density_rest_holds_the_walls_at_the_rest_number_density(wall_density):
+    """Dummies always keep n0 in the continuity source. Wall particles integrate the fluid's
+    divergence (``integrated``) or keep n0 exactly (``rest``: they never move, so their
+    volume never changes); the fluid's follows the flow's compression either way."""
+    m = run(model(turbulence="on", wall_density=wall_density), steps=10)
+    ps, n_int = m.particles, m.source.n_int
+    walls = ps.kind == KIND_WALL
+    assert np.all(n_int[ps.kind == KIND_DUMMY] == m.n0)
+    assert np.abs(n_int[:ps.nfluid] / m.n0 - 1.0).max() > 1e-6
+    drift = np.abs(n_int[walls] / m.n0 - 1.0).max()
+    assert (drift == 0.0) if wall_density == "rest" else (drift > 1e-6)
