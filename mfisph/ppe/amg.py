@@ -328,6 +328,10 @@ class Hierarchy:
         self._coarse[0] = A
         self._set_operators(self._coarse)
 
+    def levels(self) -> Levels:
+        """The hierarchy as the compiled V-cycle (``_vcycle``) reads it."""
+        return Levels(self._a, self._p, self._r, self.diag, self.vo, self.cinv)
+
     def solve(self, A, b, x0, rtol: float, maxiter: int):
         """Solve A x = b from x0 (copied); returns (x, iterations, relative residual)."""
         A = A.tocsr()
@@ -335,6 +339,5 @@ class Hierarchy:
         b = np.ascontiguousarray(b, dtype=np.float64)
         its, res = _bicgstab(A.indptr.astype(np.int64, copy=False),
                              A.indices.astype(np.int64, copy=False), A.data, b, x,
-                             float(rtol), int(maxiter),
-                             Levels(self._a, self._p, self._r, self.diag, self.vo, self.cinv))
+                             float(rtol), int(maxiter), self.levels())
         return x, its, res

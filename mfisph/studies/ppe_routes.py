@@ -110,9 +110,10 @@ def _true_residual(A, b, x):
 
 
 def _vcycle_operator(h):
-    from mfisph.ppe.amg import Levels, Work, _vcycle
+    """One V-cycle of the hierarchy ``h`` as a SciPy preconditioner."""
+    from mfisph.ppe.amg import Work, _vcycle
 
-    levels = Levels(h._a, h._p, h._r, h.diag, h.vo, h.cinv)
+    levels = h.levels()
     tot = int(h.vo[-1])
     work = Work(np.zeros(tot), np.zeros(tot), np.zeros(tot), np.zeros(tot))
     n = int(h.vo[1])
