@@ -133,9 +133,9 @@ class Numerics:
         -9.7 / -8.8 / -7.7 % against 0.446 m/s, against -15.9 / -9.8 / -6.2 %; under the lid,
         one run each, -17.4 / -9.0 % against -15.5 / -8.6 % of the theory for the lattice's
         depth). It is not the default because the dx = 0.005 lock exchange to 2.155 s
-        diverges with it at t = 1.906 s at cfl = 0.1 (cfl = 0.09 and 0.11 run through): the
-        finest run is as marginally stable as with ``"integrated"`` (see ``ppe_amg_theta``)
-        and fails on another draw; and its coarse gallery runs sit at their tests' edges
+        diverges with it at t = 1.906 s at cfl = 0.1 (cfl = 0.09 and 0.11 run through; with
+        ``"integrated"`` all three do, though that run too fails on other draws, see
+        ``ppe_amg_theta``); and its coarse gallery runs sit at their tests' edges
         (dam break at dx = 0.02: the surge front 1.07 dx from the far wall after the impact,
         the bound one dx; internal seiche at dx = 0.01: period -10.1 %, bound 10 %; at
         0.005 it is -1.9 % with 18 % amplitude loss per half period, against -2.9 % and
