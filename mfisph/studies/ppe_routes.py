@@ -152,83 +152,87 @@ def _krylov(method, A, b, x0, M, rtol, maxiter):
     return x, its, res, calls[0]
 
 
-def compare(systems, ps, row_of, theta, rtol=1e-8, maxiter=200):
-    """Time each route over the captured sequence (hierarchy or factor built on the first
-    system, refreshed or reused for the rest, as the run does). Returns one row per route."""
+def _sequence(matrices, x_first, solve):
+    """Solve the captured sequence in order, each from the previous solution (the start the
+    run uses): ``solve(k, A, b, history) -> (x, iterations, true residual, preconditioner
+    calls)``. Returns the per-system iterations, calls and residuals and the total time (s)."""
+    hist, its, calls, res, total = [x_first], [], [], [], 0.0
+    for k, (A, b) in enumerate(matrices):
+        t0 = time.perf_counter()
+        x, n_it, r, n_calls = solve(k, A, b, hist)
+        total += time.perf_counter() - t0
+        hist.append(x)
+        its.append(n_it)
+        calls.append(n_calls)
+        res.append(r)
+    return its, calls, res, total
+
+
+def compare(plain, sym, x_first, theta, rtol, maxiter=200):
+    """Time each route over the captured sequence -- ``plain``: the systems as assembled,
+    ``sym``: their symmetric forms, each a list of (matrix, rhs) -- with the hierarchy or
+    factor built on the first system and refreshed or reused for the rest, as the run does.
+    Returns one row per route."""
     from mfisph.ppe.amg import Hierarchy
 
-    plain = [csr(s["csr"]) for s in systems]
-    sym = [symmetric_system(s, ps, row_of) for s in systems]
-    guess0 = systems[0]["guess"]
-    x_first = guess0 if guess0 is not None else np.zeros(plain[0][1].shape[0])
     rows = []
 
-    def record(route, matrix, its, pcalls, seconds, setup, res, note):
-        rows.append({"route": route, "matrix": matrix, "systems": len(systems),
+    def record(route, matrix, setup, result, note):
+        its, pcalls, res, seconds = result
+        rows.append({"route": route, "matrix": matrix, "systems": len(plain),
                      "iterations_per_solve": float(np.mean(its)),
                      "preconditioner_calls_per_solve": float(np.mean(pcalls)),
-                     "ms_per_solve": 1e3 * seconds / len(systems),
+                     "ms_per_solve": 1e3 * seconds / len(plain),
                      "setup_ms": 1e3 * setup, "worst_true_residual": float(max(res)),
                      "note": note})
 
+    def timed(build):
+        t0 = time.perf_counter()
+        made = build()
+        return made, time.perf_counter() - t0
+
     # the production solver, and the same with an extrapolated start
     for route, extrapolate in (("bicgstab_amg", False), ("bicgstab_amg_extrapolated", True)):
-        t0 = time.perf_counter()
-        h = Hierarchy(plain[0][0], theta=theta)
-        setup = time.perf_counter() - t0
-        hist, its, res, total = [x_first], [], [], 0.0
-        for k, (A, b) in enumerate(plain):
+        h, setup = timed(lambda: Hierarchy(plain[0][0], theta=theta))
+
+        def production(k, A, b, hist, h=h, extrapolate=extrapolate):
             x0 = 2 * hist[-1] - hist[-2] if extrapolate and len(hist) > 1 else hist[-1]
-            t0 = time.perf_counter()
             if k:
                 h.refresh(A)
             x, n_it, _ = h.solve(A, b, x0, rtol, maxiter)
-            total += time.perf_counter() - t0
-            its.append(n_it)
-            res.append(_true_residual(A, b, x))
-            hist.append(x)
-        record(route, "mirrored dummies", its, [2 * i for i in its], total, setup, res,
+            return x, n_it, _true_residual(A, b, x), 2 * n_it
+
+        record(route, "mirrored dummies", setup, _sequence(plain, x_first, production),
                "compiled, 2 V-cycles per iteration")
 
     # like-for-like Python-driven Krylov: BiCGSTAB on today's matrix, CG on the symmetric one
     for route, matrices, method, symmetric in (
             ("bicgstab_amg_py", plain, spla.bicgstab, False),
             ("cg_amg_symmetric", sym, spla.cg, True)):
-        t0 = time.perf_counter()
-        h = Hierarchy(matrices[0][0], theta=theta, symmetric=symmetric)
-        setup = time.perf_counter() - t0
-        x, its, pc, res, total = x_first, [], [], [], 0.0
-        for k, (A, b) in enumerate(matrices):
-            t0 = time.perf_counter()
+        h, setup = timed(lambda m=matrices, sym_=symmetric:
+                         Hierarchy(m[0][0], theta=theta, symmetric=sym_))
+
+        def amg(k, A, b, hist, h=h, method=method):
             if k:
                 h.refresh(A)
-            x, n_it, r, calls = _krylov(method, A, b, x, _vcycle_operator(h), rtol, maxiter)
-            total += time.perf_counter() - t0
-            its.append(n_it)
-            pc.append(calls)
-            res.append(r)
+            return _krylov(method, A, b, hist[-1], _vcycle_operator(h), rtol, maxiter)
+
         record(route, "symmetric (Galerkin wall rows)" if symmetric else "mirrored dummies",
-               its, pc, total, setup, res, "SciPy-driven, same compiled V-cycle")
+               setup, _sequence(matrices, x_first, amg), "SciPy-driven, same compiled V-cycle")
 
     # a sparse factorisation of the first system, reused as the preconditioner
-    t0 = time.perf_counter()
-    lu = spla.splu(plain[0][0].tocsc())
-    setup = time.perf_counter() - t0
+    lu, setup = timed(lambda: spla.splu(plain[0][0].tocsc()))
     M = spla.LinearOperator(plain[0][0].shape, matvec=lu.solve)
-    x, its, pc, res, total = x_first, [], [], [], 0.0
-    for A, b in plain:
-        t0 = time.perf_counter()
-        x, n_it, r, calls = _krylov(spla.bicgstab, A, b, x, M, rtol, maxiter)
-        total += time.perf_counter() - t0
-        its.append(n_it)
-        pc.append(calls)
-        res.append(r)
-    record("bicgstab_lu_stale", "mirrored dummies", its, pc, total, setup, res,
+    record("bicgstab_lu_stale", "mirrored dummies", setup,
+           _sequence(plain, x_first,
+                     lambda k, A, b, hist: _krylov(spla.bicgstab, A, b, hist[-1], M, rtol,
+                                                   maxiter)),
            f"SuperLU of the first system (fill {lu.L.nnz + lu.U.nnz} non-zeros)")
     return rows
 
 
-def ppe_routes(scene_path, out_csv, dx=0.005, t_capture=0.5, n_systems=20, repeats=3):
+def ppe_routes(scene_path, out_csv, dx=0.005, t_capture=0.5, n_systems=20, repeats=3,
+               rtol=1e-8):
     """Capture ``n_systems`` consecutive PPE systems of the scene at ``dx`` after
     ``t_capture`` s, then time every route ``repeats`` times; the CSV keeps each route's
     median time (and its iteration counts, which do not vary between repeats)."""
@@ -238,16 +242,20 @@ def ppe_routes(scene_path, out_csv, dx=0.005, t_capture=0.5, n_systems=20, repea
     # the cost of every route on 2 cores
     with threadpool_limits(limits=1, user_api="blas"):
         systems, model = capture(scene_path, dx, t_capture, n_systems)
-        ps, row_of = model.particles, model.ppe.row_of
+        plain = [csr(r["csr"]) for r in systems]
+        sym = [symmetric_system(r, model.particles, model.ppe.row_of) for r in systems]
+        x_first = systems[0]["guess"]
+        if x_first is None:
+            x_first = np.zeros(plain[0][1].shape[0])
         theta = model.numerics.ppe_amg_theta
-        runs = [compare(systems, ps, row_of, theta) for _ in range(repeats)]
+        runs = [compare(plain, sym, x_first, theta, rtol) for _ in range(repeats)]
     rows = []
     for i, row in enumerate(runs[0]):
         row = dict(row)
         row["ms_per_solve"] = float(np.median([r[i]["ms_per_solve"] for r in runs]))
         row["setup_ms"] = float(np.median([r[i]["setup_ms"] for r in runs]))
         row.update(dx=dx, t_capture=t_capture, unknowns=int(systems[0]["csr"][3].shape[0]),
-                   nonzeros=int(systems[0]["csr"][1].shape[0]), rtol=1e-8, repeats=repeats)
+                   nonzeros=int(systems[0]["csr"][1].shape[0]), rtol=rtol, repeats=repeats)
         rows.append(row)
     write_rows(rows, out_csv, first="route")
     return rows

@@ -58,8 +58,10 @@ def test_every_route_reaches_the_direct_solution():
     """Each route meets the true-residual tolerance on every captured system, and CG on the
     symmetric form and BiCGSTAB on today's matrix agree with SuperLU on their own systems."""
     systems, model = _captured(3)
-    rows = pr.compare(systems, model.particles, model.ppe.row_of,
-                      model.numerics.ppe_amg_theta, rtol=1e-8)
+    plain = [pr.csr(r["csr"]) for r in systems]
+    sym = [pr.symmetric_system(r, model.particles, model.ppe.row_of) for r in systems]
+    rows = pr.compare(plain, sym, systems[0]["guess"], model.numerics.ppe_amg_theta,
+                      rtol=1e-8)
     assert {r["route"] for r in rows} == {"bicgstab_amg", "bicgstab_amg_extrapolated",
                                          "bicgstab_amg_py", "cg_amg_symmetric",
                                          "bicgstab_lu_stale"}
