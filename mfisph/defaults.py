@@ -25,7 +25,21 @@ class Numerics:
         which the density-invariant source needs on a square lattice.
     h_over_dx : float
         Smoothing length h in units of the particle spacing; the support radius is 2h.
-        Default 1.3 (20 neighbours on the starting lattice).
+        Default 1.5 (24 neighbours on the starting lattice), with ``force_factor`` 0.1,
+        ``wall_surface = dry`` and ``wall_density = rest``, the set measured together. Lock
+        exchange with SPS to 1.1 s against the two-layer 0.446 m/s (health definitions,
+        medians of cfl 0.09 / 0.1 / 0.11) at dx = 0.02 / 0.01 / 0.005: head speed -14.1 /
+        -8.8 / -3.5 % with energy gains of 0.00 / 0.00 / 0.84 % of the released PE; with the
+        earlier set (h = 1.3 dx, force_factor 0.125, ``fill``, ``integrated``) -15.9 / -9.8 /
+        -6.2 % and 1.5 / 2.7 / 2.2 %. The paper's dx = 0.005 run to 2.155 s survives at
+        cfl 0.1 both with output landings and with steps that divide each output interval
+        evenly (the earlier set diverged at 1.70 s with even steps, and with ``rest`` walls
+        at 1.91 s with landings), in 1951 steps instead of 2152, each about 20 % dearer.
+        1.4 dx survives too but is -6.7 / -5.3 % slow there with 2.2 % energy gain. Its cost
+        is at coarse lattices: with 15 particles across a 0.3 m tank (dx = 0.02) three
+        layers at rest carry an 18.8 % pressure error (1.4 % at dx = 0.01; h = 1.3 dx: 2.3 %)
+        and the dam break's surge runs 12.5 % behind Martin & Moyce (5.7 % at dx = 0.01),
+        so the verification tests of those scenes run at dx = 0.01.
     cfl : float
         Advective time-step factor: dt <= cfl * h / max|u|, the maximum over the fluid
         particles that had a fluid neighbour at the last step (a ballistic spray particle
@@ -34,8 +48,9 @@ class Numerics:
     visc_factor : float
         Viscous limit dt <= visc_factor * h^2 / max(nu + nu_t). Default 0.125.
     force_factor : float
-        Body-force limit dt <= force_factor * sqrt(h / |g|). Default 0.125 (0.25 let a
-        still tank at dx = 0.01 go unstable).
+        Body-force limit dt <= force_factor * sqrt(h / |g|). Default 0.1, which keeps the
+        step of h = 1.5 dx where 0.125 put it at h = 1.3 dx (0.25 let a still tank at
+        dx = 0.01 go unstable).
     dt_max : float
         Hard cap on the step, s. Default 0.01.
     dt_min : float
@@ -43,22 +58,20 @@ class Numerics:
     free_surface_threshold : float
         A particle is on the free surface (P = 0, paper 4.2) when its number density falls
         below this fraction of the full-support lattice value. Default 0.9: on the starting
-        lattice it flags the top row only (fill 0.79) and leaves the second (0.995) in the PPE.
+        lattice it flags the top row only (fill 0.75 at h = 1.5 dx) and leaves the second
+        (0.98) in the PPE.
     wall_surface : str
         Which wall particles hold P = 0 (with their dummies) in a free-surface scene.
         ``"fill"``: the fluid's test above. ``"dry"``: those whose highest fluid neighbour
         lies more than dx/2 below them (heights along gravity), so only the wall above the
-        water. Default ``"fill"``. With it, on the still tank's starting lattice, the two
-        bed-corner wall particles hold P = 0 (their own support reaches past the solid
+        water. Default ``"dry"``. With ``"fill"``, on the still tank's starting lattice, the
+        two bed-corner wall particles hold P = 0 (their own support reaches past the solid
         lattice kept, which reads as empty: ``tests/unit/physics/test_terms.py``, a strict
-        xfail) and the wall particle beside the water line (filled 0.75-0.9) changes flag
-        every few steps; at h = 1.5 dx with force_factor 0.1 each change moved the whole
-        still tank's pressure by +-30 % of hydrostatic in a five-step cycle, which
-        ``"dry"`` removes. At the default h = 1.3 dx the choice moves the lock exchange's
-        head speed by less than its spread over cfl = 0.09 / 0.1 / 0.11 (medians against
-        0.446 m/s: -15.9 / -9.8 % with ``"fill"``, -15.8 / -9.5 % with ``"dry"`` at
-        dx = 0.02 / 0.01; one run at 0.005: -6.6 / -6.7 %), with energy gains of +1.3-2.8 %
-        of the released PE either way.
+        xfail), and the first pressure solve from rest then gives 0.62 of the hydrostatic
+        bed pressure at dx = 0.02 instead of 0.87-0.89 (the P = 0 rows sit dx/2 below the
+        water line: 0.95 is the most it can give); the wall particle beside the water line
+        (filled 0.75-0.9) also changes flag every few steps, which at h = 1.5 dx moved the
+        whole still tank's pressure by +-30 % of hydrostatic in a five-step cycle.
     interface_tolerance : float
         Paper 4.3: a fluid particle is an interface particle when its Shepard-normalised
         eq-10 density differs from its own rest density by more than this fraction of the
@@ -125,21 +138,14 @@ class Numerics:
         With the continuity source, what the wall particles' number density does:
         ``"integrated"`` by continuity like the fluid's (the fluid's divergence at the wall
         particle), or ``"rest"``: held at n0, since a wall particle never moves and its volume
-        never changes. Default ``"integrated"``. Integrated, it drifts by 1-1.5 % in 1 s, and
-        through the density term's 1/dt^2 that drift is a pressure source at every wall:
-        ``"rest"`` removes it and with it most of the energy the lock exchange creates
-        (medians over cfl = 0.09 / 0.1 / 0.11, to 1.1 s: gain 0.00 / 0.36 / 1.43 % of the
-        released PE at dx = 0.02 / 0.01 / 0.005 against 1.5 / 2.7 / 2.2 %; head speed
-        -9.7 / -8.8 / -7.7 % against 0.446 m/s, against -15.9 / -9.8 / -6.2 %; under the lid,
-        one run each, -17.4 / -9.0 % against -15.5 / -8.6 % of the theory for the lattice's
-        depth). It is not the default because the dx = 0.005 lock exchange to 2.155 s
-        diverges with it at t = 1.906 s at cfl = 0.1 (cfl = 0.09 and 0.11 run through; with
-        ``"integrated"`` all three do, though that run too fails on other draws, see
-        ``ppe_amg_theta``); and its coarse gallery runs sit at their tests' edges
-        (dam break at dx = 0.02: the surge front 1.07 dx from the far wall after the impact,
-        the bound one dx; internal seiche at dx = 0.01: period -10.1 %, bound 10 %; at
-        0.005 it is -1.9 % with 18 % amplitude loss per half period, against -2.9 % and
-        22 %). Inactive with the ``"density"`` source.
+        never changes. Default ``"rest"``. Integrated, it drifts by 1-1.5 % in 1 s, and
+        through the density term's 1/dt^2 that drift is a pressure source at every wall and
+        the main source of the energy the lock exchange created: with the other defaults,
+        ``"integrated"`` gives 0.3 / 1.6 / 1.9 % of the released PE at dx = 0.02 / 0.01 /
+        0.005 where ``"rest"`` gives 0.00 / 0.00 / 0.84 % (as under ``h_over_dx``). The wall guard fires more often
+        with it (dam break at dx = 0.01: 454 corrections against 130; the lock exchange at
+        dx = 0.005 to 2.155 s: 14 and 38 in the two runs above). Inactive with the
+        ``"density"`` source.
     compression_only : bool
         Keep only the compressive part of the density error, max(n* - n0, 0), in the PPE
         source (as IISPH does). An expanded particle then asks for no suction, which matters
@@ -174,14 +180,14 @@ class Numerics:
     """
 
     kernel: str = "wendland_c2"
-    h_over_dx: float = 1.3
+    h_over_dx: float = 1.5
     cfl: float = 0.1
     visc_factor: float = 0.125
-    force_factor: float = 0.125
+    force_factor: float = 0.1
     dt_max: float = 0.01
     dt_min: float = 1e-7
     free_surface_threshold: float = 0.9
-    wall_surface: str = "fill"
+    wall_surface: str = "dry"
     interface_tolerance: float = 0.1
     ppe_solver: str = "amg"
     ppe_rtol: float = 1e-8
@@ -194,7 +200,7 @@ class Numerics:
     position_update: str = "central"
     ppe_source: str = "continuity"
     density_relaxation: float = 1.0
-    wall_density: str = "integrated"
+    wall_density: str = "rest"
     compression_only: bool = True
     pressure_floor: str = "everywhere"
     wall_guard: bool = True

@@ -1,4 +1,4 @@
-"""Dam break of a square water column (gallery, config/scenes/dam_break.yaml) at dx = 0.02 m.
+"""Dam break of a square water column (gallery, config/scenes/dam_break.yaml) at dx = 0.01 m.
 
 Known answers (references.md section 4): the surge front on the bed follows Martin & Moyce's
 (1952) measurement, Z = z/a against T = t sqrt(2 g/a), and never outruns Ritter's
@@ -16,18 +16,22 @@ from mfisph.studies.gallery import DamBreak
 from mfisph.studies.reference_data import MARTIN_MOYCE_1952
 from mfisph.theory import ritter_front
 
+DX = 0.01
+"""m: the test resolution. At h = 1.5 dx the 0.2 m column is ten particles wide at dx = 0.02,
+where the surge runs 12.5 % behind Martin & Moyce at T = 3.4."""
+
 
 @pytest.fixture(scope="module")
 def dam(tmp_path_factory):
     out = tmp_path_factory.mktemp("dam") / "dam_break.nc"
-    run(load_scene(SCENES / "dam_break.yaml").with_run_options(dx=0.02), out, progress=False)
+    run(load_scene(SCENES / "dam_break.yaml").with_run_options(dx=DX), out, progress=False)
     return out
 
 
 def test_surge_front_follows_martin_and_moyce(dam):
-    """Within 10 % of Martin & Moyce for 2.5 <= T <= 3.4 (measured at dx = 0.02: +3.9 % and
-    -2.4 %; 0.01: +6.3, +0.1 %; 0.005: +7.1, +2.0 %). Earlier, their front lags every
-    simulation by 10-15 % (the gate's opening); later the surge meets the far wall."""
+    """Within 10 % of Martin & Moyce for 2.5 <= T <= 3.4 (measured at dx = 0.01: -0.0 % and
+    -5.7 %). Earlier, their front lags every simulation by 10-15 % (the gate's opening);
+    later the surge meets the far wall."""
     row = DamBreak().row(dam)
     assert row["finished"] and row["T_reached"] >= 8.0
     assert row["max_error_vs_martin_moyce"] <= DamBreak.tolerance

@@ -42,15 +42,15 @@ def lock_fine(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def spread(lock_fine, tmp_path_factory):
-    """Head-speed errors against the theory for the run's depth at cfl = 0.09 / 0.1 / 0.11,
-    SPS on, to 1.1 s, at dx = 0.02 and 0.01: one run's head speed moves by 2-3 points with
-    such a change, so convergence is judged on the median of the three."""
+def releases(lock_fine, tmp_path_factory):
+    """The release with SPS to 1.1 s at cfl = 0.09 / 0.1 / 0.11, at dx = 0.02 and 0.01: one
+    run's head speed moves by 2-3 points with such a change, so convergence is judged on the
+    median of the three."""
     import dataclasses
 
-    errs = {}
+    runs = {}
     for dx in (0.02, 0.01):
-        errs[dx] = []
+        runs[dx] = []
         for cfl in (0.09, 0.1, 0.11):
             if dx == 0.01 and cfl == 0.1:
                 ds = lock_fine
@@ -61,25 +61,15 @@ def spread(lock_fine, tmp_path_factory):
                 sc = dataclasses.replace(sc, numerics=sc.numerics.replace(cfl=cfl))
                 run(sc, out, progress=False)
                 ds = open_trajectory(out)
-            errs[dx].append(head_speed(ds) / theory_head_speed(ds) - 1.0)
-    return errs
+            runs[dx].append(ds)
+    return runs
 
 
 @pytest.fixture(scope="module")
-def rest_walls(tmp_path_factory):
-    """The release at dx = 0.02 to 1.1 s, cfl = 0.09 / 0.1 / 0.11, with the wall particles
-    held at the rest number density (``wall_density = rest``)."""
-    import dataclasses
-
-    runs = []
-    for cfl in (0.09, 0.1, 0.11):
-        out = tmp_path_factory.mktemp("lock") / f"le_rest_cfl{cfl:g}.nc"
-        sc = load_scene(SCENES / "lock_exchange.yaml").with_run_options(dx=0.02, t_end=1.1)
-        sc = dataclasses.replace(sc, numerics=sc.numerics.replace(cfl=cfl,
-                                                                   wall_density="rest"))
-        run(sc, out, progress=False)
-        runs.append(open_trajectory(out))
-    return runs
+def spread(releases):
+    """Head-speed errors against the theory for each run's depth, by dx."""
+    return {dx: [head_speed(ds) / theory_head_speed(ds) - 1.0 for ds in runs]
+            for dx, runs in releases.items()}
 
 
 def _energy_gain(ds):
@@ -89,14 +79,13 @@ def _energy_gain(ds):
     return float((ek + ep).max()) / float(-ep.min())
 
 
-def test_with_walls_at_rest_density_the_release_creates_no_energy(rest_walls):
-    """A viscous release in a closed tank can only lose mechanical energy. With the wall
-    particles held at n0 no frame of the three runs rises above its start by 0.1 % of the
-    released potential energy (measured: 0.00 % in all three; with the default
-    ``wall_density = integrated`` the median is 1.5 %; at dx = 0.01 the medians are 0.36 %
-    and 2.7 %, ``docs/results.md``)."""
-    gains = [_energy_gain(ds) for ds in rest_walls]
-    assert max(gains) < 1e-3, f"energy gains {[f'{g:.2%}' for g in gains]}"
+def test_the_release_creates_no_energy(releases):
+    """A viscous release in a closed tank can only lose mechanical energy: no frame of the six
+    runs rises above its start by 0.1 % of the released potential energy (measured: 0.00 % in
+    all six; with ``wall_density = integrated`` 0.3 % and 1.6 % at dx = 0.02 and 0.01, and
+    with the earlier h = 1.3 dx set 1.5 % and 2.7 %, ``docs/results.md``)."""
+    gains = {dx: [f"{_energy_gain(ds):.2%}" for ds in runs] for dx, runs in releases.items()}
+    assert all(_energy_gain(ds) < 1e-3 for runs in releases.values() for ds in runs), gains
 
 
 def test_head_speed_approaches_the_two_layer_theory(lock, spread):

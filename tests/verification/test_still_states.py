@@ -104,7 +104,7 @@ def test_closed_box_layers_stay_hydrostatic_up_to_a_constant(tmp_path):
     scene = tmp_path / "lid.yaml"
     scene.write_text(text)
     out = tmp_path / "lid.nc"
-    run(load_scene(scene).with_run_options(dx=0.02), out, progress=False)
+    run(load_scene(scene).with_run_options(dx=0.01), out, progress=False)
     ds = open_trajectory(out)
     layers, depth = ThreeLayerRest.layers(ds)
     m = ds["kind"].values == 0
@@ -113,8 +113,8 @@ def test_closed_box_layers_stay_hydrostatic_up_to_a_constant(tmp_path):
         y, p = ds["y"].values[k][m], ds["p"].values[k][m]
         diff = p - ThreeLayerRest.exact(y, layers, G)
         inner = (y > 0.1 * depth) & (y < 0.9 * depth)
-        # measured: 0.2-0.4 % of the bed pressure about the level's median (the code before the
-        # change diverged at t = 0.18 s); median speed 0.0085 m/s at 1 s
+        # measured at dx = 0.01: 0.26-0.27 % of the bed pressure about the level's median (the
+        # code before the change diverged at t = 0.18 s); median speed 0.0069 m/s at 1 s
         assert np.abs(diff[inner] - np.median(diff[inner])).mean() < 0.03 * bed
     speed = np.hypot(ds["u"].values[-1][m], ds["v"].values[-1][m])
     assert np.median(speed) < 0.01 * np.sqrt(G * depth)

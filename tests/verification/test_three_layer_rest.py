@@ -1,7 +1,7 @@
 """Three fluids stably stratified at rest (the ramp tank's 1400 / 1200 / 1000 kg/m3): the
 pressure is the exact piecewise-linear hydrostatic one, the fluid stays (nearly) at rest and
 no layer moves. Measured by the gallery's own :class:`~mfisph.studies.gallery.ThreeLayerRest`
-at dx = 0.02 m over the scene's 2 s."""
+at dx = 0.01 m over the scene's 2 s."""
 
 import math
 
@@ -16,7 +16,7 @@ from mfisph.studies.gallery import ThreeLayerRest
 @pytest.fixture(scope="module")
 def row(tmp_path_factory):
     out = tmp_path_factory.mktemp("three") / "three_layer_rest.nc"
-    run(load_scene(SCENES / "three_layer_rest.yaml").with_run_options(dx=0.02), out,
+    run(load_scene(SCENES / "three_layer_rest.yaml").with_run_options(dx=0.01), out,
         progress=False)
     return ThreeLayerRest().row(out)
 
@@ -30,12 +30,12 @@ def test_exact_profile_has_its_kinks_where_the_layers_meet():
 def test_three_layers_stay_hydrostatic_and_at_rest(row):
     assert row["finished"] and row["n_lost_particles"] == 0
     assert row["bed_pressure_pa"] == pytest.approx(3531.6, rel=1e-3)
-    # measured at dx = 0.02: 1.5 % of the bed pressure (the P = 0 rows sit dx/2 below the
-    # water line: rho g dx / 2 alone is 2.8 % of it at the surface)
+    # measured at dx = 0.01: 1.4 % of the bed pressure (the P = 0 rows sit dx/2 below the
+    # water line: rho g dx / 2 alone is 1.4 % of it at the surface)
     assert row["pressure_error"] < ThreeLayerRest.pressure_tolerance
-    # measured: median 0.016 m/s, max 0.15 m/s after 2 s, against sqrt(g H) = 1.7 m/s
+    # measured: median 0.012 m/s, max 0.080 m/s after 2 s, against sqrt(g H) = 1.7 m/s
     c = math.sqrt(9.81 * row["depth_m"])
     assert row["median_speed_end_m_s"] < ThreeLayerRest.speed_tolerance * c
     assert row["max_speed_end_m_s"] < 0.15 * c
     # no layer rises or sinks: measured 0.35 mm
-    assert row["layer_drift_m"] < 0.1 * 0.02
+    assert row["layer_drift_m"] < 0.2 * 0.01

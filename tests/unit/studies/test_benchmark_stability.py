@@ -15,7 +15,7 @@ from mfisph.studies import stability as stress
 def tiny(tmp_path_factory):
     d = tmp_path_factory.mktemp("tiny")
     files = []
-    for dx in (0.05, 0.04):
+    for dx in (0.04, 0.03):  # at h = 1.5 dx, dx = 0.05 leaves five particles across the depth
         out = d / f"le_{dx}.nc"
         run(load_scene(SCENES / "lock_exchange.yaml").with_run_options(dx=dx, t_end=0.3),
             out, progress=False)
