@@ -32,7 +32,7 @@ def test_theory_period_is_that_of_the_scene_geometry(seiche):
 
 def test_interface_starts_to_swing_as_linear_theory(seiche):
     """Over the first quarter period the mode amplitude follows a0 cos(2 pi t / T): the
-    restoring force of the density step is right (measured: 7 % mean misfit of a0)."""
+    restoring force of the density step is right (measured: 8.3 % mean misfit of a0)."""
     _, t, s, theory = seiche
     s = s - s[t <= InternalSeiche.periods * theory].mean()
     q = t <= theory / 4
@@ -41,16 +41,17 @@ def test_interface_starts_to_swing_as_linear_theory(seiche):
 
 
 def test_seiche_period_is_near_theory_and_no_energy_is_created(seiche):
-    """Fitted damped cosine over 2.25 periods: period -8.1 % of theory at dx = 0.01 (-2.9 % at
-    0.005, the gallery's run); the amplitude only decays."""
+    """Fitted damped cosine over 2.25 periods: period within the gallery's 3 % of theory
+    (measured: -1.1 % at dx = 0.01, +0.07 % at 0.005, the gallery's run); the amplitude only
+    decays."""
     row, *_ = seiche
-    assert abs(row["period_error"]) < 0.10
+    assert abs(row["period_error"]) <= InternalSeiche.tolerance
     assert row["amplitude_loss_per_half_period"] > 0.0
     assert not np.isfinite(row["breakdown_t_s"])
 
 
-@pytest.mark.xfail(strict=True, reason="39 % of the amplitude lost per half period at dx = "
-                   "0.01 (22 % at 0.005), against ~0 for nu = 1e-6: the rest state's particle "
+@pytest.mark.xfail(strict=True, reason="16 % of the amplitude lost per half period at dx = "
+                   "0.01 (9.5 % at 0.005), against ~0 for nu = 1e-6: the rest state's particle "
                    "noise scrambles the wave (issue 9)")
 def test_seiche_keeps_its_amplitude(seiche):
     row, *_ = seiche

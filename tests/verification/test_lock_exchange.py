@@ -90,8 +90,8 @@ def test_the_release_creates_no_energy(releases):
 
 def test_head_speed_approaches_the_two_layer_theory(lock, spread):
     """The head speed at dx = 0.02 is within 25 % of the two-layer theory for the run's own
-    depth (measured: -13.5 % with SPS, -20.5 % without), and the median error over cfl =
-    0.09 / 0.1 / 0.11 shrinks from dx = 0.02 to 0.01 (measured -17.5 % and -9.8 %). The
+    depth (measured: -15.7 % with SPS, -16.3 % without), and the median error over cfl =
+    0.09 / 0.1 / 0.11 shrinks from dx = 0.02 to 0.01 (measured -15.7 % and -8.7 %). The
     project's target, 5 % at dx = 0.01, is not met by this scheme; the bound records where it
     stands, the second assertion that it converges."""
     mode, ds = lock
@@ -150,8 +150,8 @@ def lids(tmp_path_factory):
 
 def test_under_a_rigid_lid_the_head_speed_approaches_the_two_layer_theory(lids):
     """The two-layer theory has a rigid lid; under one the paper's release is the flow it
-    describes. Measured: -15.5 % at dx = 0.02 (theory for the 0.26 m the lattice holds),
-    -8.6 % at 0.01 (and -4.1 % at 0.005, not run here): the error shrinks with dx."""
+    describes. Measured: -10.3 % at dx = 0.02 (theory for the 0.26 m the lattice holds),
+    -4.3 % at 0.01 (and -1.8 % at 0.005, not run here): the error shrinks with dx."""
     errs = {dx: head_speed(ds) / theory_head_speed(ds) - 1.0 for dx, ds in lids.items()}
     assert abs(errs[0.02]) < 0.25, errs
     assert abs(errs[0.01]) < abs(errs[0.02]), errs
@@ -164,8 +164,8 @@ def test_the_free_surface_seiche_carries_the_long_lock_ahead(tmp_path_factory):
     forward (linear response, :func:`mfisph.theory.free_surface_bed_velocity`), in the paper's
     1 m tank it nearly cancels over the fit window. The model does not use the front's
     speed, so the free-surface run less the drift must come close to the same release under
-    a lid. Measured at dx = 0.02: long lock 0.441 m/s free, 0.391 under the lid, drift
-    +0.065 m/s (dx = 0.01: 0.492, 0.396, +0.068); paper's tank drift -0.010 m/s."""
+    a lid. Measured at dx = 0.02: long lock 0.499 m/s free, 0.400 under the lid, drift
+    +0.069 m/s (dx = 0.01: 0.498, 0.427, +0.069); paper's tank drift -0.006 m/s."""
     free = _release("lock_exchange_long_lock", 0.02, tmp_path_factory)
     lid = _release("lock_exchange_long_lock_lid", 0.02, tmp_path_factory)
     drift = free_surface_drift(free)

@@ -25,6 +25,6 @@ def test_rayleigh_taylor_runs_to_five_seconds_without_loss(row):
 
 
 def test_early_growth_follows_linear_theory(row):
-    """Over the first 0.5 s (measured: within 2.5 % of a0 cosh(n t))."""
+    """Over the first 0.5 s (measured: within 1.6 % of a0 cosh(n t))."""
     assert row["growth_rate_theory"] == pytest.approx(1.250, abs=1e-3)
     assert row["early_growth_error"] < RayleighTaylor.tolerance

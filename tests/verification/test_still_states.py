@@ -55,11 +55,11 @@ def test_still_water_stays_still(still):
     disp = np.hypot(still["x"].values[-1, m] - still["x"].values[0, m],
                     still["y"].values[-1, m] - still["y"].values[0, m])
     c = np.sqrt(G * 0.2)  # long-wave speed, 1.4 m/s
-    # measured at dx = 0.01 after 1 s: median 0.016 m/s, max 0.14 m/s (a free-surface
-    # particle); the bounds leave ~50 % headroom over those numbers, not more
+    # measured at dx = 0.01 after 1 s: median 0.0096 m/s, max 0.10 m/s (a free-surface
+    # particle); the bounds were set at ~1.5x the 0.016 / 0.14 m/s of an earlier scheme
     assert np.median(speed[-1]) < 0.02 * c
     assert speed[-1].max() < 0.15 * c
-    # the lattice settles: measured median displacement 0.66 dx after 1 s
+    # the lattice settles: measured median displacement 0.25 dx after 1 s
     assert np.median(disp) < 1.0 * float(still.attrs["dx"])
 
 
@@ -80,7 +80,7 @@ def test_stratified_spurious_velocity_small(strat):
     m = strat["kind"].values == 0
     speed = np.hypot(strat["u"].values[:, m], strat["v"].values[:, m])
     # reduced-gravity wave speed of the interface: sqrt(g' h/2) ~ 0.37 m/s
-    # measured at dx = 0.01 after 1 s: median 0.016 m/s, 99th percentile 0.09 m/s
+    # measured at dx = 0.01 after 1 s: median 0.0081 m/s, 99th percentile 0.055 m/s
     assert np.median(speed[-1]) < 0.025
     assert np.quantile(speed[-1], 0.99) < 0.13
     # the interface stays where it was: heavy particles do not rise above it
