@@ -68,7 +68,7 @@ def _compact(buf, offsets, nbr):
 
 
 _WIDTH = 48
-"""Neighbour slots per particle of the search buffer (a lattice at h = 1.3 dx has 20; a
+"""Neighbour slots per particle of the search buffer (a lattice at h = 1.5 dx has 24; a
 particle with more makes the search run once more with a buffer of the exact width)."""
 
 
