@@ -43,8 +43,9 @@ class Numerics:
     cfl : float
         Advective time-step factor: dt <= cfl * h / max|u|, the maximum over the fluid
         particles that had a fluid neighbour at the last step (a ballistic spray particle
-        does not set the step). Default 0.1: 0.2 let the
-        dx = 0.01 lock exchange diverge at t = 0.48 s.
+        does not set the step). Default 0.1: 0.25 runs the lock exchange at dx = 0.02 and
+        0.01 to 2.155 s with no energy gain (431 / 562 steps) but the dx = 0.005 run diverges
+        at t = 2.00 s (with the earlier set of ``h_over_dx``, 0.2 diverged at dx = 0.01).
     visc_factor : float
         Viscous limit dt <= visc_factor * h^2 / max(nu + nu_t). Default 0.125.
     force_factor : float
@@ -142,10 +143,10 @@ class Numerics:
         through the density term's 1/dt^2 that drift is a pressure source at every wall and
         the main source of the energy the lock exchange created: with the other defaults,
         ``"integrated"`` gives 0.3 / 1.6 / 1.9 % of the released PE at dx = 0.02 / 0.01 /
-        0.005 where ``"rest"`` gives 0.00 / 0.00 / 0.84 % (as under ``h_over_dx``). The wall guard fires more often
-        with it (dam break at dx = 0.01: 454 corrections against 130; the lock exchange at
-        dx = 0.005 to 2.155 s: 14 and 38 in the two runs above). Inactive with the
-        ``"density"`` source.
+        0.005 where ``"rest"`` gives 0.00 / 0.00 / 0.84 % (as under ``h_over_dx``). The
+        wall guard fires more often with it (dam break at dx = 0.01: 454 corrections
+        against 130; the lock exchange at dx = 0.005 to 2.155 s: 14 and 38 in the two runs
+        of ``h_over_dx``). Inactive with the ``"density"`` source.
     compression_only : bool
         Keep only the compressive part of the density error, max(n* - n0, 0), in the PPE
         source (as IISPH does). An expanded particle then asks for no suction, which matters

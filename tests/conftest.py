@@ -41,3 +41,13 @@ def cf_findings(path, tmp_path):
             or "is detected as a point" in msg)]
         found += [f"{m['name']}: {msg}" for msg in msgs]
     return found
+
+
+def gallery_row(tmp_path_factory, scene, dx, case):
+    """Run ``config/scenes/<scene>.yaml`` at ``dx`` (m) and return the gallery's own row for
+    it (``case`` is the :mod:`mfisph.studies.gallery` class that measures the scene)."""
+    from mfisph import load_scene, run
+
+    out = tmp_path_factory.mktemp(scene) / f"{scene}.nc"
+    run(load_scene(SCENES / f"{scene}.yaml").with_run_options(dx=dx), out, progress=False)
+    return case().row(out)

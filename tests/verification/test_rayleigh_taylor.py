@@ -5,18 +5,14 @@ a0 cosh(n t) with the viscous rate n = 1.25 1/s. Measured by the gallery's own
 :class:`~mfisph.studies.gallery.RayleighTaylor` at dx = 0.02 m."""
 
 import pytest
-from conftest import SCENES
+from conftest import gallery_row
 
-from mfisph import load_scene, run
 from mfisph.studies.gallery import RayleighTaylor
 
 
 @pytest.fixture(scope="module")
 def row(tmp_path_factory):
-    out = tmp_path_factory.mktemp("rt") / "rayleigh_taylor.nc"
-    run(load_scene(SCENES / "rayleigh_taylor.yaml").with_run_options(dx=0.02), out,
-        progress=False)
-    return RayleighTaylor().row(out)
+    return gallery_row(tmp_path_factory, "rayleigh_taylor", 0.02, RayleighTaylor)
 
 
 def test_rayleigh_taylor_runs_to_five_seconds_without_loss(row):

@@ -5,18 +5,14 @@ over the scene's 4 s (3.4 periods): the free surface's test of the scheme, in pe
 numerical dissipation (the viscous decay at nu = 1e-6 is negligible)."""
 
 import pytest
-from conftest import SCENES
+from conftest import gallery_row
 
-from mfisph import load_scene, run
 from mfisph.studies.gallery import StandingWave
 
 
 @pytest.fixture(scope="module")
 def row(tmp_path_factory):
-    out = tmp_path_factory.mktemp("wave") / "standing_wave.nc"
-    run(load_scene(SCENES / "standing_wave.yaml").with_run_options(dx=0.02), out,
-        progress=False)
-    return StandingWave().row(out)
+    return gallery_row(tmp_path_factory, "standing_wave", 0.02, StandingWave)
 
 
 def test_wave_runs_to_its_end_with_no_particle_lost(row):

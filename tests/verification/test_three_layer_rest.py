@@ -7,18 +7,14 @@ import math
 
 import numpy as np
 import pytest
-from conftest import SCENES
+from conftest import gallery_row
 
-from mfisph import load_scene, run
 from mfisph.studies.gallery import ThreeLayerRest
 
 
 @pytest.fixture(scope="module")
 def row(tmp_path_factory):
-    out = tmp_path_factory.mktemp("three") / "three_layer_rest.nc"
-    run(load_scene(SCENES / "three_layer_rest.yaml").with_run_options(dx=0.01), out,
-        progress=False)
-    return ThreeLayerRest().row(out)
+    return gallery_row(tmp_path_factory, "three_layer_rest", 0.01, ThreeLayerRest)
 
 
 def test_exact_profile_has_its_kinks_where_the_layers_meet():
