@@ -11,7 +11,7 @@ from mfisph.case.particles import KIND_DUMMY
 from mfisph.physics.kernels import KERNELS
 from mfisph.physics.neighbours import find_neighbours
 from mfisph.physics.operators import pair_geometry
-from mfisph.ppe.amg import Hierarchy
+from mfisph.ppe.amg import Hierarchy, smoothed_aggregation
 from mfisph.ppe.pressure import PressureSolver, assemble
 from mfisph.simulation.model import Model
 
@@ -63,6 +63,28 @@ def test_dirichlet_rows_hold_zero_and_decouple():
     off_diag = Acoo.row != Acoo.col
     assert not np.isin(Acoo.col[off_diag], rows).any()
     assert np.all(m.particles.kind[m.ppe.row_particle] != KIND_DUMMY)
+
+
+@pytest.mark.parametrize("symmetric", [False, True])
+def test_setup_equals_pyamgs_smoothed_aggregation(symmetric):
+    """The CSR set-up builds exactly the hierarchy of pyamg's own smoothed_aggregation_solver
+    with the solver's options (bitwise: the same products on the same operands), on a PPE
+    matrix with walls and P = 0 rows."""
+    pyamg = pytest.importorskip("pyamg")
+    _, A, _, _ = _system(dx=0.01, surface_rows=range(0, 60))
+    if symmetric:
+        A = ((A + A.T) * 0.5).tocsr()
+    ml = pyamg.smoothed_aggregation_solver(
+        A, symmetry="symmetric" if symmetric else "nonsymmetric", max_coarse=50,
+        strength=("symmetric", {"theta": 0.1}),
+        smooth=("jacobi", {"omega": 4.0 / 3.0, "weighting": "local"}))
+    As, Ps, Rs = smoothed_aggregation(A, 0.1, 50, symmetric)
+    assert len(As) == len(ml.levels) >= 3
+    for lv, level in enumerate(ml.levels):
+        assert abs(level.A.tocsr() - As[lv]).max() == 0.0
+        if lv < len(Ps):
+            assert abs(level.P.tocsr() - Ps[lv]).max() == 0.0
+            assert abs(level.R.tocsr() - Rs[lv]).max() == 0.0
 
 
 @pytest.mark.parametrize("rtol", [1e-6, 1e-10])
