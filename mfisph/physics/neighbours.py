@@ -4,6 +4,12 @@
 |r_i - r_j| < radius. The order is fixed by the particle indices (cells are visited in a fixed
 order and particles are sorted stably), so every per-particle sum that loops over it gives
 bitwise-identical results for any number of threads.
+
+The search runs twice per step (at r_t and at r*). A Verlet list (candidates within
+radius + skin, filtered by the current distance, rebuilt once a particle has moved half the
+skin) does not pay at this time step: at dx = 0.005 (11 088 particles, 2 threads) the filter
+alone costs 1.2-1.5 ms against 1.5 ms for this search, and with cfl = 0.1 a particle moves
+0.15 dx per step, so a skin of 0.5-1 dx is used up within 2-3 steps.
 """
 
 from __future__ import annotations
@@ -25,38 +31,52 @@ def _cell_index(x, y, xmin, ymin, size, ncx, ncy):
     return cell
 
 
-@njit(cache=True, parallel=True)
-def _scan_buffer(x, y, radius2, cell, order, start, ncx, ncy, buf, counts):
-    """One pass over the 3 x 3 cells of every particle into a fixed-width buffer
-    ``buf[i, :]``. ``counts[i]`` is the exact neighbour count even where it exceeds the width,
-    so an overflow is redone once with a buffer wide enough."""
-    n = x.shape[0]
+@njit(cache=True)
+def _scan_one(i, x, y, xs, ys, radius2, cell, order, start, ncx, ncy, buf):
+    """Particle i's pass over its 3 x 3 cells: writes its neighbours into ``buf[i, :]``
+    (as many as fit) and returns how many it has."""
     cap = buf.shape[1]
-    for i in prange(n):
-        c = cell[i]
-        cx = c % ncx
-        cy = c // ncx
-        k = 0
-        for dy in range(-1, 2):
-            yy = cy + dy
-            if yy < 0 or yy >= ncy:
+    xi = x[i]
+    yi = y[i]
+    c = cell[i]
+    cx = c % ncx
+    cy = c // ncx
+    k = 0
+    for dy in range(-1, 2):
+        yy = cy + dy
+        if yy < 0 or yy >= ncy:
+            continue
+        for dx in range(-1, 2):
+            xx = cx + dx
+            if xx < 0 or xx >= ncx:
                 continue
-            for dx in range(-1, 2):
-                xx = cx + dx
-                if xx < 0 or xx >= ncx:
+            cc = yy * ncx + xx
+            for s in range(start[cc], start[cc + 1]):
+                j = order[s]
+                if j == i:
                     continue
-                cc = yy * ncx + xx
-                for s in range(start[cc], start[cc + 1]):
-                    j = order[s]
-                    if j == i:
-                        continue
-                    rx = x[i] - x[j]
-                    ry = y[i] - y[j]
-                    if rx * rx + ry * ry < radius2:
-                        if k < cap:
-                            buf[i, k] = j
-                        k += 1
-        counts[i] = k
+                rx = xi - xs[s]
+                ry = yi - ys[s]
+                # branch-free: write every candidate, advance past the neighbours only
+                # (an unpredictable branch per candidate costs more than the store)
+                if k < cap:
+                    buf[i, k] = j
+                k += rx * rx + ry * ry < radius2
+    return k
+
+
+@njit(cache=True, parallel=True)
+def _scan_buffer(x, y, xs, ys, radius2, cell, order, start, ncx, ncy, buf, counts):
+    """One pass over the 3 x 3 cells of every particle into a fixed-width buffer
+    ``buf[i, :]``. ``xs, ys`` are the positions in cell order (``x[order]``), so each cell's
+    candidates are read contiguously. ``counts[i]`` is the exact neighbour count even where
+    it exceeds the width, so an overflow is redone once with a buffer wide enough.
+
+    The per-particle pass is its own compiled function: written inline in the ``prange``
+    body, the loop ran 1.6x slower (dx = 0.005 lock exchange, 11 088 particles: 5.8 against
+    3.5 ms on one thread, 3.1 against 2.0 ms on two)."""
+    for i in prange(x.shape[0]):
+        counts[i] = _scan_one(i, x, y, xs, ys, radius2, cell, order, start, ncx, ncy, buf)
 
 
 @njit(cache=True, parallel=True)
@@ -95,12 +115,14 @@ def find_neighbours(x: np.ndarray, y: np.ndarray, radius: float):
     r2 = radius * radius
     offsets = np.zeros(n + 1, dtype=np.int64)
     buf = np.empty((n, _WIDTH), dtype=np.int64)
-    _scan_buffer(x, y, r2, cell, order, start, ncx, ncy, buf, offsets[1:])
+    xs, ys = x[order], y[order]
+    _scan_buffer(x, y, xs, ys, r2, cell, order, start, ncx, ncy, buf, offsets[1:])
     widest = int(offsets[1:].max())
     if widest > _WIDTH:
         buf = np.empty((n, widest), dtype=np.int64)
-        _scan_buffer(x, y, r2, cell, order, start, ncx, ncy, buf, offsets[1:])
+        _scan_buffer(x, y, xs, ys, r2, cell, order, start, ncx, ncy, buf, offsets[1:])
     np.cumsum(offsets, out=offsets)
     nbr = np.empty(offsets[-1], dtype=np.int64)
     _compact(buf, offsets, nbr)
     return offsets, nbr
+
