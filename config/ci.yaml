@@ -22,6 +22,9 @@ benchmark:
   ppe_dx: 0.04
   ppe_t_capture: 0.05
   ppe_systems: 3
+  timing_dx: 0.04
+  timing_threads: 2
+  timing_repeats: 1
 stress:
   dx: 0.04
   t_end: 0.3

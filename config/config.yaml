@@ -30,6 +30,11 @@ benchmark:
   ppe_dx: 0.005
   ppe_t_capture: 0.5
   ppe_systems: 20
+  # `snakemake -j2 timing`: whole-process wall time of this lock exchange (SPS on, to the
+  # main runs' end), median of timing_repeats runs one after another on timing_threads threads
+  timing_dx: 0.005
+  timing_threads: 2
+  timing_repeats: 3
 # `snakemake -j2 stress`: the stability envelope
 stress:
   dx: 0.02

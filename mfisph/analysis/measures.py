@@ -275,11 +275,21 @@ def energy_budget(ds, g=9.81):
     return ek, ep, -(ek + ep)
 
 
+
+def energy_gain(ds):
+    """Largest rise of the fluid's mechanical energy above its start, max_t (E_k + E_p)(t) -
+    (E_k + E_p)(0), as a fraction of the potential energy released, -min_t E_p(t) (of
+    :func:`energy_budget`); NaN where no potential energy is released. A closed tank's
+    energy can only fall (viscosity, the SPS stress), so any gain is made by the scheme."""
+    ek, ep, _ = energy_budget(ds)
+    released = -float(ep.min())
+    return float((ek + ep).max()) / released if released > 0 else np.nan
+
 __all__ = [
     "bottom_front", "front_series", "head_speed", "frame_index", "front", "interface", "grid",
     "theory_head_speed", "free_surface_drift", "column_profile", "heavy_thickness",
     "fluid_volumes", "grid_fields",
-    "energy_budget", "fluid_mask", "HEAD_WINDOW",
+    "energy_budget", "energy_gain", "fluid_mask", "HEAD_WINDOW",
 ]
 
 

@@ -126,6 +126,16 @@ def _ppe_bench(args):
     return 0
 
 
+def _wallclock(args):
+    from mfisph.studies import wallclock
+
+    row = wallclock.wallclock(args.scene, args.out, args.dx, t_end=args.t_end,
+                              turbulence=args.turbulence, threads=args.threads,
+                              repeats=args.repeats, sets=tuple(args.set))
+    print(wallclock.describe(row))
+    return 0
+
+
 def add_commands(sub):
     pc = sub.add_parser("scaling", help="per-step cost against particle count")
     pc.add_argument("scene")
@@ -137,6 +147,17 @@ def add_commands(sub):
     pc.add_argument("--steps", type=int, default=40)
     pc.add_argument("--repeats", type=int, default=3)
     pc.set_defaults(handler=_scaling)
+    pw = sub.add_parser("wallclock", help="whole-process wall time of a run, repeated")
+    pw.add_argument("scene")
+    pw.add_argument("--out", required=True, help="CSV of one row")
+    pw.add_argument("--dx", type=float, required=True)
+    pw.add_argument("--t-end", type=float)
+    pw.add_argument("--turbulence", choices=["on", "off"])
+    pw.add_argument("--threads", type=int, default=2)
+    pw.add_argument("--repeats", type=int, default=3)
+    pw.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="a numerics setting for every repeat (as for `mfisph run`)")
+    pw.set_defaults(handler=_wallclock)
     pr = sub.add_parser("ppe-bench", help="PPE solver routes timed on a run's own systems")
     pr.add_argument("scene")
     pr.add_argument("--out", required=True)

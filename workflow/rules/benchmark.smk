@@ -106,3 +106,27 @@ rule ppe_routes:
     shell:
         "NUMBA_NUM_THREADS={threads} mfisph ppe-bench {input.scene} --dx {params.dx} "
         "--t-capture {params.t} --systems {params.n} --out {output} > {log} 2>&1"
+
+
+rule timing:
+    """Whole-process wall time of the finest lock exchange: the median of repeated runs, one
+    after another on every core the rule asks for (so nothing else runs beside them)."""
+    conda:
+        "../envs/mfisph.yaml"
+    input:
+        scene="config/scenes/lock_exchange.yaml",
+    output:
+        f"{RES}/benchmark/wallclock.csv",
+    log:
+        f"{RES}/logs/wallclock.log",
+    params:
+        dx=BENCH.get("timing_dx", 0.005),
+        repeats=BENCH.get("timing_repeats", 3),
+        t_end=lambda w: (f"--t-end {RUNS[MAIN_LE[min(MAIN_LE)]]['t_end']}"
+                         if "t_end" in RUNS[MAIN_LE[min(MAIN_LE)]] else ""),
+    threads: BENCH.get("timing_threads", 2)
+    resources:
+        mem_mb=2000,
+    shell:
+        "mfisph wallclock {input.scene} --dx {params.dx} --turbulence on {params.t_end} "
+        "--threads {threads} --repeats {params.repeats} --out {output} > {log} 2>&1"

@@ -32,6 +32,9 @@ properties:
       ppe_dx: {type: number, exclusiveMinimum: 0}
       ppe_t_capture: {type: number, minimum: 0}
       ppe_systems: {type: integer, minimum: 2}
+      timing_dx: {type: number, exclusiveMinimum: 0}
+      timing_threads: {type: integer, minimum: 1}
+      timing_repeats: {type: integer, minimum: 1}
   stress:
     type: object
     additionalProperties: false

@@ -57,3 +57,22 @@ def test_front_starts_at_the_lock_gate_and_carries_the_theory_speed(tmp_path):
     assert float(xf.isel(time=0)) == pytest.approx(0.25, abs=0.02)
     assert 0.3 < xf.attrs["theory_head_speed_m_s"] < 0.6
     ds.close()
+
+
+def test_energy_gain_is_the_rise_above_the_start_over_the_released_potential_energy(
+        stratified):
+    """Every fluid particle lowered by d with no motion releases M g d and gains nothing;
+    given a uniform speed with 1.5 M g d of kinetic energy it is 0.5 M g d above its start:
+    a gain of 0.5 of the released energy, whatever the densities."""
+    from mfisph.analysis.measures import energy_gain
+
+    ds = stratified.copy(deep=True)
+    assert ds.sizes["time"] >= 2
+    d, g = 0.01, 9.81
+    for k in range(1, ds.sizes["time"]):
+        ds["y"].values[k] = ds["y"].values[0] - d
+        ds["u"].values[k] = 0.0
+        ds["v"].values[k] = 0.0
+    assert energy_gain(ds) == pytest.approx(0.0, abs=1e-6)
+    ds["u"].values[-1] = np.sqrt(2 * 1.5 * g * d)
+    assert energy_gain(ds) == pytest.approx(0.5, rel=1e-3)
