@@ -15,7 +15,7 @@ figures:
 benchmark:
   extra_dx: [0.05]
   knob_dx: [0.04]
-  cfl: [0.2]
+  cfl: [0.1]
   ppe_rtol: [1.0e-4]
   scaling_dx: [0.05, 0.04]
   scaling_steps: 5

@@ -43,9 +43,15 @@ class Numerics:
     cfl : float
         Advective time-step factor: dt <= cfl * h / max|u|, the maximum over the fluid
         particles that had a fluid neighbour at the last step (a ballistic spray particle
-        does not set the step). Default 0.1: 0.25 runs the lock exchange at dx = 0.02 and
-        0.01 to 2.155 s with no energy gain (431 / 562 steps) but the dx = 0.005 run diverges
-        at t = 2.00 s (with the earlier set of ``h_over_dx``, 0.2 diverged at dx = 0.01).
+        does not set the step). Default 0.2. Lock exchange with SPS to 1.1 s, medians over
+        cfl -10 / 0 / +10 %, against 0.446 m/s: at 0.2 the head speed is -13.6 / -5.2 /
+        +0.1 % at dx = 0.02 / 0.01 / 0.005 with energy gains of 0.00 / 0.00 / 0.50 % of the
+        released PE; at 0.1, -14.1 / -8.6 / -2.6 % and 0.00 / 0.00 / 0.84 %, in twice the
+        steps (dx = 0.005 to 2.155 s: 1012 against 1926). The smaller step is not the more
+        accurate one: the error is the scheme's, not the time step's. From cfl ~0.14 at
+        dx = 0.02 and ~0.2 at dx = 0.01 the body-force limit sets the step. 0.25 runs the
+        dx = 0.005 lock exchange to 2.155 s too (858 steps, -0.2 %, 0.46 %); the default
+        keeps a margin below it (0.25 diverged at 2.00 s with ``ppe_rtol`` = 1e-8).
     visc_factor : float
         Viscous limit dt <= visc_factor * h^2 / max(nu + nu_t). Default 0.125.
     force_factor : float
@@ -82,10 +88,15 @@ class Numerics:
         ``"direct"`` (SuperLU, for reference). Default ``"amg"``.
     ppe_rtol : float
         Relative residual ||b - A p|| / ||b|| (the true residual, not BiCGSTAB's recurrence)
-        the iterative PPE solve must reach. Default 1e-8: the lock-exchange front moved < 1 mm
-        between 1e-4 and 1e-8 at dx = 0.02 and 0.01 (``snakemake -j2 benchmark``), but at
-        dx = 0.005 a run with 1e-6 and a recurrence-only convergence test diverged at
-        t = 1.45 s, where 1e-8 ran through; 1e-8 costs ~1.4x the iterations of 1e-6.
+        the iterative PPE solve must reach. Default 1e-6. Lock exchange with SPS to 1.1 s at
+        cfl 0.09 / 0.1 / 0.11, head speed against 0.446 m/s with 1e-6 (1e-8): -13.8 / -14.1 /
+        -12.7 % (-14.9 / -14.1 / -12.7) at dx = 0.02, -8.6 / -8.6 / -5.9 % (-8.8 / -8.8 /
+        -5.9) at 0.01, -5.2 / -2.6 / -1.8 % (-4.3 / -2.7 / -3.5) at 0.005, energy gains equal
+        within 0.05 points; the dx = 0.005 run to 2.155 s runs through with the output-landing
+        and with evenly divided steps. A solve takes 5.5 iterations instead of 7.4 (22 against
+        32 ms on 20 captured systems of that run). With a convergence test on BiCGSTAB's
+        recurrence alone, 1e-6 once let a dx = 0.005 run diverge; the test is on the true
+        residual.
     ppe_rebuild_every : int
         Rebuild the AMG hierarchy every this many steps (and whenever a solve needs over
         twice the iterations of the first one after a rebuild); in between only the
@@ -182,7 +193,7 @@ class Numerics:
 
     kernel: str = "wendland_c2"
     h_over_dx: float = 1.5
-    cfl: float = 0.1
+    cfl: float = 0.2
     visc_factor: float = 0.125
     force_factor: float = 0.1
     dt_max: float = 0.01
@@ -191,7 +202,7 @@ class Numerics:
     wall_surface: str = "dry"
     interface_tolerance: float = 0.1
     ppe_solver: str = "amg"
-    ppe_rtol: float = 1e-8
+    ppe_rtol: float = 1e-6
     ppe_maxiter: int = 200
     ppe_amg_theta: float = 0.1
     ppe_rebuild_every: int = 20

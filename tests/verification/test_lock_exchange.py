@@ -13,14 +13,14 @@ from conftest import SCENES
 
 from mfisph import load_scene, run
 from mfisph.analysis.measures import (
-    energy_budget,
+    energy_gain,
     fluid_volumes,
     free_surface_drift,
     front_series,
     head_speed,
     theory_head_speed,
 )
-from mfisph.defaults import NU_WATER
+from mfisph.defaults import NU_WATER, Numerics
 from mfisph.io.trajectory import open_trajectory
 
 
@@ -43,16 +43,19 @@ def lock_fine(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def releases(lock_fine, tmp_path_factory):
-    """The release with SPS to 1.1 s at cfl = 0.09 / 0.1 / 0.11, at dx = 0.02 and 0.01: one
-    run's head speed moves by 2-3 points with such a change, so convergence is judged on the
-    median of the three."""
+    """The release with SPS to 1.1 s at 0.9 / 1 / 1.1 times the default cfl, at dx = 0.02 and
+    0.01: one run's head speed moves by 2-3 points with such a change, so convergence is
+    judged on the median of the three. (Where the body-force limit sets the step, as at
+    dx = 0.02, the three runs are one.)"""
     import dataclasses
 
     runs = {}
+    default = Numerics().cfl
     for dx in (0.02, 0.01):
         runs[dx] = []
-        for cfl in (0.09, 0.1, 0.11):
-            if dx == 0.01 and cfl == 0.1:
+        for factor in (0.9, 1.0, 1.1):
+            cfl = factor * default
+            if dx == 0.01 and factor == 1.0:
                 ds = lock_fine
             else:
                 out = tmp_path_factory.mktemp("lock") / f"le_{dx:g}_cfl{cfl:g}.nc"
@@ -72,33 +75,28 @@ def spread(releases):
             for dx, runs in releases.items()}
 
 
-def _energy_gain(ds):
-    """Largest rise of the fluid's mechanical energy above its start, over the potential
-    energy released (the definition the project is judged by)."""
-    ek, ep, _ = energy_budget(ds)
-    return float((ek + ep).max()) / float(-ep.min())
-
-
 def test_the_release_creates_no_energy(releases):
     """A viscous release in a closed tank can only lose mechanical energy: no frame of the six
     runs rises above its start by 0.1 % of the released potential energy (measured: 0.00 % in
-    all six; with ``wall_density = integrated`` 0.3 % and 1.6 % at dx = 0.02 and 0.01, and
-    with the earlier h = 1.3 dx set 1.5 % and 2.7 %, ``docs/results.md``)."""
-    gains = {dx: [f"{_energy_gain(ds):.2%}" for ds in runs] for dx, runs in releases.items()}
-    assert all(_energy_gain(ds) < 1e-3 for runs in releases.values() for ds in runs), gains
+    all six, as at cfl 0.1; at cfl 0.1 with ``wall_density = integrated`` 0.3 % and 1.6 % at
+    dx = 0.02 and 0.01, and with the earlier h = 1.3 dx set 1.5 % and 2.7 %,
+    ``docs/results.md``)."""
+    gains = {dx: [f"{energy_gain(ds):.2%}" for ds in runs] for dx, runs in releases.items()}
+    assert all(energy_gain(ds) < 1e-3 for runs in releases.values() for ds in runs), gains
 
 
 def test_head_speed_approaches_the_two_layer_theory(lock, spread):
-    """The head speed at dx = 0.02 is within 25 % of the two-layer theory for the run's own
-    depth (measured: -15.7 % with SPS, -16.3 % without), and the median error over cfl =
-    0.09 / 0.1 / 0.11 shrinks from dx = 0.02 to 0.01 (measured -15.7 % and -8.7 %). The
-    project's target, 5 % at dx = 0.01, is not met by this scheme; the bound records where it
-    stands, the second assertion that it converges."""
+    """The head speed at dx = 0.02 is within 20 % of the two-layer theory for the run's own
+    depth (measured: -15.2 % with SPS, -15.5 % without), and the median error over 0.9 / 1 /
+    1.1 times the default cfl shrinks from dx = 0.02 to 0.01 (measured -15.2 % and -5.1 %),
+    to within 7 % at dx = 0.01. The project's target, 5 % at dx = 0.01, is just missed; the
+    bounds record where the scheme stands, the comparison that it converges."""
     mode, ds = lock
     err = head_speed(ds) / theory_head_speed(ds) - 1.0
-    assert abs(err) < 0.25, f"head speed {head_speed(ds):.3f} m/s, {err:+.1%} vs theory"
+    assert abs(err) < 0.2, f"head speed {head_speed(ds):.3f} m/s, {err:+.1%} vs theory"
     if mode == "on":
         coarse, fine = (float(np.median(spread[dx])) for dx in (0.02, 0.01))
+        assert abs(fine) < 0.07, f"median at dx = 0.01: {fine:+.1%}"
         assert abs(fine) < abs(coarse), f"medians: dx = 0.01 {fine:+.1%}, 0.02 {coarse:+.1%}"
 
 
