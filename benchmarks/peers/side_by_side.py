@@ -63,8 +63,11 @@ def run_mfisph(dx, threads, workdir):
            "--dx", str(dx), "--turbulence", "on", "--out", str(out), "--overwrite",
            "--no-resume", "--progress", "off", "--summary", str(summary)]
     t0 = time.perf_counter()
-    subprocess.run(cmd, env=env, check=True, capture_output=True)
+    proc = subprocess.run(cmd, env=env, capture_output=True, text=True)
     wall = time.perf_counter() - t0
+    if proc.returncode != 0:
+        tail = "\n".join((proc.stderr or proc.stdout).strip().splitlines()[-5:])
+        raise SystemExit(f"DFSPH run failed (exit {proc.returncode}): {tail}")
     s = json.loads(summary.read_text())
     fronts = front_of_mfisph(out, dx)
     return {"code": "mfisph", "dx": dx, "n_fluid": s["n_fluid"], "steps": s["n_steps"],
@@ -73,15 +76,18 @@ def run_mfisph(dx, threads, workdir):
 
 
 def run_splash(python, dx, threads, workdir):
-    outdir = Path(workdir) / f"dfsph_dx{dx}"
+    outdir = Path(workdir).resolve() / f"dfsph_dx{dx}"
     env = dict(os.environ, OMP_NUM_THREADS=str(threads))
     if Path(GL).exists():
         env["LD_PRELOAD"] = GL
     cmd = [python, str(HERE / "splash_lock_exchange.py"), "--dx", str(dx), "--method",
            "dfsph", "--outdir", str(outdir)]
     t0 = time.perf_counter()
-    subprocess.run(cmd, env=env, check=True, capture_output=True)
+    proc = subprocess.run(cmd, env=env, capture_output=True, text=True)
     wall = time.perf_counter() - t0
+    if proc.returncode != 0:
+        tail = "\n".join((proc.stderr or proc.stdout).strip().splitlines()[-5:])
+        raise SystemExit(f"DFSPH run failed (exit {proc.returncode}): {tail}")
     s = json.loads((outdir / "summary.json").read_text())
     return {"code": "SPlisHSPlasH DFSPH 2.19.0", "dx": dx, "n_fluid": s["n_fluid"],
             "steps": s["steps"], "wall_s": wall,

@@ -92,6 +92,8 @@ def main():
     p.add_argument("--outdir", default="splash_out")
     a = p.parse_args()
     a.datadir = os.path.join(os.path.dirname(sys.executable), "data")
+    # SPlisHSPlasH resolves a relative scene path against its executable's folder
+    a.outdir = os.path.abspath(a.outdir)
     os.makedirs(a.outdir, exist_ok=True)
     scene = make_scene(a)
     scene["Configuration"]["stopAt"] = a.tf
