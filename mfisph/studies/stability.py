@@ -38,6 +38,7 @@ def classify(path, still=False):
         row["density_ratio"] = float(max(nc.fluid_densities) / min(nc.fluid_densities)) \
             if np.size(nc.fluid_densities) > 1 else 1.0
         row["t_reached"] = float(nc["time"][:].max())
+        row["t_end"] = float(nc.t_end)
         row["wall_corrections"] = int(getattr(nc, "n_wall_corrections", -1))
         row["lost_volume_fraction"] = float(np.max(getattr(nc, "lost_volume_fraction", 0.0)))
     ds = open_trajectory(src)
@@ -86,9 +87,12 @@ def _plot(rows, out):
     fig, axs = plt.subplots(1, 2, figsize=(10, 3.8))
     # each panel holds the runs that differ from the sweep's common setting in its own
     # parameter only: cfl and dx at the most common density ratio, the density ratio at the
-    # most common cfl and dx (moving, unjittered runs)
+    # most common cfl and dx (moving, unjittered runs planned to the sweep's common end, so
+    # the long runs do not sit on top of a sweep point)
     moving = [r for r in rows if not r.get("still") and r.get("jitter", 0.0) == 0.0
               and "dx" in r]
+    t_end0 = _mode(moving, "t_end")
+    moving = [r for r in moving if r["t_end"] == t_end0]
     ratio0, cfl0, dx0 = (_mode(moving, k) for k in ("density_ratio", "cfl", "dx"))
     cfl = [r for r in moving if r["density_ratio"] == ratio0]
     for r in cfl:
