@@ -8,8 +8,8 @@ bitwise-identical results for any number of threads.
 The search runs twice per step (at r_t and at r*). A Verlet list (candidates within
 radius + skin, filtered by the current distance, rebuilt once a particle has moved half the
 skin) does not pay at this time step: at dx = 0.005 (11 088 particles, 2 threads) the filter
-alone costs 1.2-1.5 ms against 1.5 ms for this search, and with cfl = 0.1 a particle moves
-0.15 dx per step, so a skin of 0.5-1 dx is used up within 2-3 steps.
+alone costs 1.2-1.5 ms against 1.5 ms for this search, and with cfl = 0.2 the fastest particle
+moves 0.3 dx per step (h = 1.5 dx), so a skin of 0.5-1 dx is used up within 1-3 steps.
 """
 
 from __future__ import annotations
