@@ -275,7 +275,6 @@ def energy_budget(ds, g=9.81):
     return ek, ep, -(ek + ep)
 
 
-
 def energy_gain(ds):
     """Largest rise of the fluid's mechanical energy above its start, max_t (E_k + E_p)(t) -
     (E_k + E_p)(0), as a fraction of the potential energy released, -min_t E_p(t) (of
@@ -284,6 +283,7 @@ def energy_gain(ds):
     ek, ep, _ = energy_budget(ds)
     released = -float(ep.min())
     return float((ek + ep).max()) / released if released > 0 else np.nan
+
 
 __all__ = [
     "bottom_front", "front_series", "head_speed", "frame_index", "front", "interface", "grid",

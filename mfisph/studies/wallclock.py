@@ -4,8 +4,8 @@ Each repeat is a fresh ``mfisph run`` process -- interpreter start, compiled-ker
 load, model build, the run and its output -- on ``threads`` Numba threads, timed from outside,
 one after the other (never beside another repeat). The row holds the median and every repeat,
 the steps, the particle-steps per second of the median repeat (all particles, fluid and solid;
-and fluid only, as the run's log counts them), its PPE iterations per step and
-phase times, and what the speed must not cost: the head speed against the two-layer theory
+and fluid only, as the run's log counts them), the PPE iterations per step, the phase times
+of the last repeat, and what the speed must not cost: the head speed against the two-layer theory
 (:func:`mfisph.analysis.measures.head_speed`, 0.3-1.0 s) and the energy gain
 (:func:`mfisph.analysis.measures.energy_gain`) of the repeats, which are bitwise equal for a
 given thread count (the run is deterministic), so one file stands for all.

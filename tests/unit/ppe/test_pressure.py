@@ -70,7 +70,8 @@ def test_setup_equals_pyamgs_smoothed_aggregation(symmetric):
     """The CSR set-up builds exactly the hierarchy of pyamg's own smoothed_aggregation_solver
     with the solver's options (bitwise: the same products on the same operands), on a PPE
     matrix with walls and P = 0 rows."""
-    pyamg = pytest.importorskip("pyamg")
+    import pyamg
+
     _, A, _, _ = _system(dx=0.01, surface_rows=range(0, 60))
     if symmetric:
         A = ((A + A.T) * 0.5).tocsr()
