@@ -42,11 +42,17 @@ class Stack(NamedTuple):
 class Levels(NamedTuple):
     """The hierarchy as the compiled V-cycle reads it (a Numba-typed named tuple).
 
-    ``a``: the level operators but the coarsest; ``p`` / ``r``: prolongation and restriction
-    of each level to the next; ``diag``: the diagonals of every level, concatenated;
-    ``vo``: level offsets into the concatenated level vectors; ``cinv``: the dense inverse of
-    the coarsest operator."""
+    ``fp, fi, fd``: the fine-level operator (the PPE matrix itself, CSR); ``a``: the
+    operators of the levels between the fine and the coarsest (level ``lv`` of the hierarchy
+    is ``a``'s level ``lv - 1``); ``p`` / ``r``: prolongation and restriction of each level
+    to the next; ``diag``: the diagonals of every level, concatenated; ``vo``: level offsets
+    into the concatenated level vectors; ``cinv``: the dense inverse of the coarsest
+    operator. The fine level is kept apart because it changes every step
+    (:meth:`Hierarchy.refresh`) while the others are fixed for the hierarchy's life."""
 
+    fp: np.ndarray
+    fi: np.ndarray
+    fd: np.ndarray
     a: Stack
     p: Stack
     r: Stack
@@ -70,6 +76,14 @@ def _level(m, lv):
     """The CSR arrays of level ``lv`` of a :class:`Stack`."""
     return (m.ptr[m.po[lv]:m.po[lv + 1]], m.idx[m.io[lv]:m.io[lv + 1]],
             m.dat[m.io[lv]:m.io[lv + 1]])
+
+@njit(cache=True)
+def _operator(h, lv):
+    """The CSR arrays of the operator of hierarchy level ``lv`` (:class:`Levels`)."""
+    if lv == 0:
+        return h.fp, h.fi, h.fd
+    return _level(h.a, lv - 1)
+
 
 _BLOCKS = 16
 """Fixed number of row blocks for the parallel kernels. The work split and every reduction
@@ -133,7 +147,7 @@ def _vcycle(h, b, out, w):
     for lv in range(nlev - 1):
         o = vo[lv]
         n = vo[lv + 1] - o
-        ap, ai, ad = _level(h.a, lv)
+        ap, ai, ad = _operator(h, lv)
         for i in range(n):
             xs[o + i] = 0.0
         _gauss_seidel(ap, ai, ad, diag, xs, xold, bs, o, n, True)
@@ -162,7 +176,7 @@ def _vcycle(h, b, out, w):
             for k in range(pp[i], pp[i + 1]):
                 s += pd[k] * xs[oc + pi[k]]
             xs[o + i] += s
-        ap, ai, ad = _level(h.a, lv)
+        ap, ai, ad = _operator(h, lv)
         _gauss_seidel(ap, ai, ad, diag, xs, xold, bs, o, n, False)
     for i in range(n0):
         out[i] = xs[i]
@@ -368,29 +382,60 @@ class Hierarchy:
         self._set_operators(self._coarse)
 
     def _set_operators(self, mats):
-        self._a = _flatten(mats[:-1])
-        self.diag = np.concatenate([m.diagonal() for m in mats])
+        # levels 1 .. L-2 and their diagonals are fixed for the hierarchy's life: flattened
+        # once here, so that a refresh only swaps the fine level's arrays
+        self._a = _flatten(mats[1:-1])
+        self._rest_diag = [m.diagonal() for m in mats[1:]]
+        self._set_fine(_csr_arrays(mats[0]))
+
+    def _set_fine(self, csr):
+        ptr, idx, dat = csr
+        if ptr.shape[0] != self.vo[1] + 1:
+            raise ValueError("refresh needs a matrix of the same shape")
+        diag0 = _csr_diagonal(ptr, idx, dat)
+        self.diag = np.concatenate([diag0, *self._rest_diag])
         if np.any(self.diag == 0.0):
             raise ValueError("AMG level with a zero diagonal entry")
+        self._fine = (ptr, idx, dat)
 
     def refresh(self, A):
-        """Use the new fine matrix A (same rows) with the old transfer and coarse operators."""
-        A = A.tocsr()
-        if A.shape != self._coarse[0].shape:
-            raise ValueError("refresh needs a matrix of the same shape")
-        self._coarse[0] = A
-        self._set_operators(self._coarse)
+        """Use the new fine matrix A (same rows; a SciPy CSR matrix or the ``(indptr, indices,
+        data)`` arrays) with the old transfer and coarse operators."""
+        self._set_fine(_csr_arrays(A))
 
     def levels(self) -> Levels:
         """The hierarchy as the compiled V-cycle (``_vcycle``) reads it."""
-        return Levels(self._a, self._p, self._r, self.diag, self.vo, self.cinv)
+        return Levels(*self._fine, self._a, self._p, self._r, self.diag, self.vo, self.cinv)
 
     def solve(self, A, b, x0, rtol: float, maxiter: int):
-        """Solve A x = b from x0 (copied); returns (x, iterations, relative residual)."""
-        A = A.tocsr()
+        """Solve A x = b from x0 (copied); A as for :meth:`refresh`. Returns (x, iterations,
+        relative residual)."""
+        ptr, idx, dat = _csr_arrays(A)
         x = np.array(x0, dtype=np.float64, copy=True)
         b = np.ascontiguousarray(b, dtype=np.float64)
-        its, res = _bicgstab(A.indptr.astype(np.int64, copy=False),
-                             A.indices.astype(np.int64, copy=False), A.data, b, x,
-                             float(rtol), int(maxiter), self.levels())
+        its, res = _bicgstab(ptr, idx, dat, b, x, float(rtol), int(maxiter), self.levels())
         return x, its, res
+
+
+def _csr_arrays(A):
+    """``(indptr, indices, data)`` as int64 / int64 / float64 arrays (no copy where they
+    are already), from a SciPy sparse matrix or from the arrays themselves."""
+    if isinstance(A, tuple):
+        ptr, idx, dat = A
+    else:
+        A = A.tocsr()
+        ptr, idx, dat = A.indptr, A.indices, A.data
+    return (np.ascontiguousarray(ptr, dtype=np.int64), np.ascontiguousarray(idx, dtype=np.int64),
+            np.ascontiguousarray(dat, dtype=np.float64))
+
+
+@njit(cache=True)
+def _csr_diagonal(ptr, idx, dat):
+    """The diagonal of a square CSR matrix (0 where a row has no diagonal entry)."""
+    n = ptr.shape[0] - 1
+    d = np.zeros(n)
+    for i in range(n):
+        for k in range(ptr[i], ptr[i + 1]):
+            if idx[k] == i:
+                d[i] += dat[k]
+    return d

@@ -159,14 +159,14 @@ class PressureSolver:
         return self.method != "amg" or step % self.rebuild_every == 0
 
     def solve(self, indptr, indices, data, rhs, step: int = 0) -> PPESolution:
-        """Solve the system given as CSR arrays (as :func:`assemble` returns them)."""
-        n = rhs.shape[0]
-        A = sp.csr_matrix((data, indices, indptr), shape=(n, n))
-        A.has_sorted_indices = True
-        A.has_canonical_format = True
-        return self.solve_matrix(A, rhs, step)
+        """Solve the system given as CSR arrays (as :func:`assemble` returns them). The
+        arrays go to the compiled solve as they are; a SciPy matrix is made only for an AMG
+        set-up or the direct solve."""
+        return self.solve_matrix((indptr, indices, data), rhs, step)
 
     def solve_matrix(self, A, rhs, step: int = 0) -> PPESolution:
+        """As :meth:`solve`, with A a SciPy sparse matrix or the ``(indptr, indices, data)``
+        arrays."""
         n = rhs.shape[0]
         bnorm = float(np.linalg.norm(rhs))
         if n == 0 or bnorm == 0.0:
@@ -174,6 +174,7 @@ class PressureSolver:
             return PPESolution(np.zeros(n), 0, 0.0)
         rebuilt = False
         if self.method == "direct":
+            A = _matrix(A, n)
             p = spla.spsolve(A.tocsc(), rhs)
             res = float(np.linalg.norm(A @ p - rhs)) / bnorm
             its = 1
@@ -188,7 +189,7 @@ class PressureSolver:
                 p, its, res = h.solve(A, rhs, x0, self.rtol, self.maxiter)
                 stale = its < 0
             if stale:
-                self._hierarchy = h = Hierarchy(A, theta=self.theta)
+                self._hierarchy = h = Hierarchy(_matrix(A, n), theta=self.theta)
                 self.rebuilds += 1
                 rebuilt = True
                 p, its, res = h.solve(A, rhs, x0, self.rtol, self.maxiter)
@@ -204,3 +205,14 @@ class PressureSolver:
                 res, its)
         self.guess = p
         return PPESolution(p, its, res, rebuilt)
+
+
+def _matrix(A, n):
+    """A as a SciPy CSR matrix (from the ``(indptr, indices, data)`` arrays if need be)."""
+    if not isinstance(A, tuple):
+        return A
+    indptr, indices, data = A
+    M = sp.csr_matrix((data, indices, indptr), shape=(n, n))
+    M.has_sorted_indices = True
+    M.has_canonical_format = True
+    return M
