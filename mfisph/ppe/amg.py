@@ -311,7 +311,9 @@ symmetric Gauss-Seidel sweeps on A B = 0 from B = 1."""
 
 def _jacobi_smoothed(A, T, omega):
     """P = (I - omega D^-1 A) T with D_i = sum_j |A_ij| (pyamg's 'local' weighting, the
-    Gershgorin bound of each row instead of a global spectral-radius estimate)."""
+    Gershgorin bound of each row instead of a global spectral-radius estimate from random
+    vectors: cheaper, +0.8 iterations per solve, and no random numbers, so the set-up is
+    deterministic without seeding)."""
     d = abs(A) @ np.ones(A.shape[0])
     dinv = np.zeros_like(d)
     nz = d != 0
@@ -333,7 +335,7 @@ def smoothed_aggregation(A, theta, max_coarse, symmetric=False, omega=4.0 / 3.0,
     its BSR ``abs`` (inside the prolongation smoother) goes through a Python-level
     ``sum_duplicates`` that was 170 of its 207 ms per set-up at 10^4 unknowns; here the
     set-up takes ~75 ms. Every product is the same CSR or dense operation on the same
-    operands, so the operators equal pyamg's bitwise (``tests/unit/ppe/test_amg.py``).
+    operands, so the operators equal pyamg's bitwise (``tests/unit/ppe/test_pressure.py``).
     Returns the level matrices, prolongations and restrictions (lists, CSR)."""
     A = sp.csr_matrix(A)
     B = np.ones((A.shape[0], 1))
@@ -373,13 +375,13 @@ class Hierarchy:
     """
 
     def __init__(self, A, max_coarse: int = 50, theta: float = 0.0, symmetric: bool = False):
-        self._coarse, self._P, self._R = smoothed_aggregation(A, theta, max_coarse, symmetric)
-        self.n_levels = len(self._coarse)
-        self.vo = np.cumsum([0] + [m.shape[0] for m in self._coarse]).astype(np.int64)
-        self.cinv = np.linalg.pinv(self._coarse[-1].toarray())
-        self._p = _flatten(self._P)
-        self._r = _flatten(self._R)
-        self._set_operators(self._coarse)
+        mats, prolong, restrict = smoothed_aggregation(A, theta, max_coarse, symmetric)
+        self.n_levels = len(mats)
+        self.vo = np.cumsum([0] + [m.shape[0] for m in mats]).astype(np.int64)
+        self.cinv = np.linalg.pinv(mats[-1].toarray())
+        self._p = _flatten(prolong)
+        self._r = _flatten(restrict)
+        self._set_operators(mats)
 
     def _set_operators(self, mats):
         # levels 1 .. L-2 and their diagonals are fixed for the hierarchy's life: flattened
