@@ -132,9 +132,20 @@ class Numerics:
         r(t+dt) = r + u(t+dt) dt, the positions whose density the PPE corrected.
     density_reinit : float
         With the continuity source, the fraction of the gap between the integrated and the
-        summed number density closed each step where the support is full. 0 disables.
-        Default 0 (0.02 halved the still-tank pressure error but doubled the spurious
-        velocity of the stratified tank).
+        summed number density closed each step where the support is full (n_int alone keeps
+        no memory of where the particles are, so a disordered set drifts from its own
+        density unseen); 0 disables. Default 0.02. Lock exchange with SPS to 1.1 s against
+        0.446 m/s at cfl 0.2, free surface: -11.3 / -2.6 / +0.8 % at dx = 0.02 / 0.01 /
+        0.005 (-3.1 / -2.6 / -2.6 % over cfl 0.18 / 0.2 / 0.22 at dx = 0.01; 0 gives
+        -13.6 / -5.2 / +0.1 %, medians over that cfl spread); under the lid -9.7 /
+        -0.6 / -0.3 % (0: -15.6 / -11.9 / -0.9 %). It keeps runs alive where 0 fails: the
+        20 s lock exchange and stratified tank (dx = 0.02) with no energy gain (0: diverged
+        at 11.95 s; 14.9 %), density ratio 10 at dx = 0.01 to 1 s (0: diverged in ten
+        steps), the Rayleigh-Taylor box at dx = 0.01 to t = 5 (0: 3.85 s), jitter 0.2 with
+        no energy gain (0: 2.66 %). Its costs: the dx = 0.005 lock exchange gains 1.1 % of
+        the released PE (0: 0.5 %; 0.01 and 0.05 give 1.3 and 0.9 %), the internal seiche
+        damps 17 % per half period at dx = 0.01 (0: 13 %), and still water's spurious peak
+        speed is ~15 % higher.
     ppe_source : str
         Right-hand side of the PPE: ``"density"`` (the paper's eq 7 with the summed number
         density) or ``"continuity"`` (eq 7 with the number density integrated by continuity,
@@ -208,7 +219,7 @@ class Numerics:
     ppe_rebuild_every: int = 20
     wall_layers: int = 0
     pressure_gradient: str = "local_symmetric"
-    density_reinit: float = 0.0
+    density_reinit: float = 0.02
     position_update: str = "central"
     ppe_source: str = "continuity"
     density_relaxation: float = 1.0
