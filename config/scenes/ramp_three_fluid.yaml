@@ -44,6 +44,6 @@ time:
   end: 3.4
   output_interval: 0.05
   snapshots: [3.0, 3.4]
-# The ramp's convex shelf edge and staircase slope need a shorter step than the lock
-# exchange: with cfl = 0.1 the dx = 0.01 run diverged at t = 0.58 s; 0.05 ran.
-numerics: {cfl: 0.05}
+# The step is the defaults' (cfl 0.2). With density_reinit 0.02 a shorter step is the less
+# stable one: at cfl 0.05 the dx = 0.01 run diverged at t = 2.24 s (the density term corrects
+# a density error in one step, so the velocity it gives grows as the step shrinks).
