@@ -44,14 +44,15 @@ class Numerics:
         Advective time-step factor: dt <= cfl * h / max|u|, the maximum over the fluid
         particles that had a fluid neighbour at the last step (a ballistic spray particle
         does not set the step). Default 0.2. Lock exchange with SPS to 1.1 s, medians over
-        cfl -10 / 0 / +10 %, against 0.446 m/s: at 0.2 the head speed is -13.6 / -5.2 /
-        +0.1 % at dx = 0.02 / 0.01 / 0.005 with energy gains of 0.00 / 0.00 / 0.50 % of the
-        released PE; at 0.1, -14.1 / -8.6 / -2.6 % and 0.00 / 0.00 / 0.84 %, in twice the
-        steps (dx = 0.005 to 2.155 s: 1012 against 1926). The smaller step is not the more
-        accurate one: the error is the scheme's, not the time step's. From cfl ~0.14 at
-        dx = 0.02 and ~0.2 at dx = 0.01 the body-force limit sets the step. 0.25 runs the
-        dx = 0.005 lock exchange to 2.155 s too (858 steps, -0.2 %, 0.46 %); the default
-        keeps a margin below it (0.25 diverged at 2.00 s with ``ppe_rtol`` = 1e-8).
+        cfl -10 / 0 / +10 %, against 0.446 m/s: at 0.2 the head speed is -11.3 / -2.6 /
+        +0.6 % at dx = 0.02 / 0.01 / 0.005 with energy gains of 0.00 / 0.00 / 1.16 % of the
+        released PE (with ``density_reinit`` 0: -13.6 / -5.2 / +0.1 %, 0.00 / 0.00 /
+        0.50 %); at 0.1 (``density_reinit`` 0), -14.1 / -8.6 / -2.6 % and 0.00 / 0.00 /
+        0.84 %, in twice the steps (dx = 0.005 to 2.155 s: 996 against 1926). From cfl ~0.14
+        at dx = 0.02 and ~0.2 at dx = 0.01 the body-force limit sets the step. 0.25 takes
+        the dx = 0.005 lock exchange to 2.155 s in 1096 steps but through a burst at 1.6 s
+        (+206 % energy; 0.46 % without ``density_reinit``): the default keeps a margin below
+        it. A much shorter step is not safer with ``density_reinit`` (see there).
     visc_factor : float
         Viscous limit dt <= visc_factor * h^2 / max(nu + nu_t). Default 0.125.
     force_factor : float
@@ -144,8 +145,10 @@ class Numerics:
         steps), the Rayleigh-Taylor box at dx = 0.01 to t = 5 (0: 3.85 s), jitter 0.2 with
         no energy gain (0: 2.66 %). Its costs: the dx = 0.005 lock exchange gains 1.1 % of
         the released PE (0: 0.5 %; 0.01 and 0.05 give 1.3 and 0.9 %), the internal seiche
-        damps 17 % per half period at dx = 0.01 (0: 13 %), and still water's spurious peak
-        speed is ~15 % higher.
+        damps 18 % per half period at dx = 0.01 (0: 13 %), and still water's spurious peak
+        speed is ~15 % higher. The density term corrects a density error within one step,
+        so the velocity it gives grows as 1/dt: the ramp at cfl 0.05 diverged at 2.24 s
+        (0.2 runs it), and cfl 0.25 at dx = 0.005 passes through a burst.
     ppe_source : str
         Right-hand side of the PPE: ``"density"`` (the paper's eq 7 with the summed number
         density) or ``"continuity"`` (eq 7 with the number density integrated by continuity,
