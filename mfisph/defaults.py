@@ -148,7 +148,21 @@ class Numerics:
         damps 18 % per half period at dx = 0.01 (0: 13 %), and still water's spurious peak
         speed is ~15 % higher. The density term corrects a density error within one step,
         so the velocity it gives grows as 1/dt: the ramp at cfl 0.05 diverged at 2.24 s
-        (0.2 runs it), and cfl 0.25 at dx = 0.005 passes through a burst.
+        (0.2 runs it; so does ``density_timescale = body_force``), and cfl 0.25 at
+        dx = 0.005 passes through a burst.
+    density_timescale : str
+        The time over which the source's density term asks for a density error to be
+        corrected. ``"step"``: one step, gamma (n0 - n)/(n0 dt^2) (eq 7). ``"body_force"``:
+        at least the body-force step tau = ``force_factor`` sqrt(h/|g|), gamma (n0 - n)/(n0 dt
+        max(dt, tau)), so a step shorter than tau corrects the fraction dt/tau of the error.
+        Corrected in one step, the error's velocity grows as 1/dt, and a short step is the less
+        stable one: with ``density_reinit`` 0.02 the ramp at dx = 0.01 and cfl 0.05 diverged at
+        t = 2.24 s with ``"step"`` and runs to 3.4 s with ``"body_force"`` (2724 steps, though
+        with 2324 wall-guard corrections; 640 at cfl 0.2). Default ``"step"``:
+        on the lock exchange with SPS to 1.1 s at cfl 0.2, ``"body_force"`` gives -2.9 / -1.3 %
+        against 0.446 m/s at dx = 0.01 / 0.005 (``"step"``: -2.6 / +0.8 %) with energy gains of
+        0.00 / 1.36 % of the released PE (0.00 / 1.16 %); at dx = 0.02 the body-force limit
+        sets the step, and the two are the same run.
     ppe_source : str
         Right-hand side of the PPE: ``"density"`` (the paper's eq 7 with the summed number
         density) or ``"continuity"`` (eq 7 with the number density integrated by continuity,
@@ -223,6 +237,7 @@ class Numerics:
     wall_layers: int = 0
     pressure_gradient: str = "local_symmetric"
     density_reinit: float = 0.02
+    density_timescale: str = "step"
     position_update: str = "central"
     ppe_source: str = "continuity"
     density_relaxation: float = 1.0
@@ -261,6 +276,7 @@ CHOICES = {
     "kernel": ("wendland_c2", "cubic_spline"),
     "ppe_solver": ("amg", "direct"),
     "ppe_source": ("continuity", "density"),
+    "density_timescale": ("step", "body_force"),
     "position_update": ("central", "projected"),
     "pressure_gradient": ("local_symmetric", "volume_symmetric", "difference"),
     "pressure_floor": ("everywhere", "near_surface", "none"),

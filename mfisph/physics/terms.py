@@ -19,6 +19,8 @@ carries state from step to step owns it and exposes it through ``state_dict()`` 
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit, prange
 
@@ -155,16 +157,18 @@ class ContinuitySource:
     term only); otherwise a wall particle integrates the fluid's divergence like a fluid one.
     """
 
-    def __init__(self, n0: float, held: np.ndarray, relaxation: float, reinit: float):
+    def __init__(self, n0: float, held: np.ndarray, relaxation: float, reinit: float,
+                 tau: float = 0.0):
         self.n0 = n0
         self.relaxation = relaxation
         self.reinit = reinit
+        self.tau = tau
         self.held = held
         self.n_int = np.full(held.shape[0], n0)
 
     def rhs(self, ps, nb, geom, n_star, dt):
         div = _fluid_divergence(ps, nb, geom)
-        return (self.relaxation * (self.n0 - self.n_int) / (self.n0 * dt * dt)
+        return (self.relaxation * (self.n0 - self.n_int) / (self.n0 * dt * max(dt, self.tau))
                 + self.n_int * div / (self.n0 * dt))
 
     def advance(self, ps, nb, geom, n_star, surface, dt):
@@ -201,13 +205,14 @@ class DensitySource:
     the predicted positions (only its compressive part with ``compression_only``). Stateless:
     the summed density follows the particles wherever they move."""
 
-    def __init__(self, n0: float, relaxation: float, compression_only: bool):
+    def __init__(self, n0: float, relaxation: float, compression_only: bool, tau: float = 0.0):
         self.n0 = n0
         self.relaxation = relaxation
         self.compression_only = compression_only
+        self.tau = tau
 
     def rhs(self, ps, nb, geom, n_star, dt):
-        dens = (self.n0 - n_star) / (self.n0 * dt * dt)
+        dens = (self.n0 - n_star) / (self.n0 * dt * max(dt, self.tau))
         if self.compression_only:
             dens = np.minimum(dens, 0.0)
         return self.relaxation * dens
@@ -228,11 +233,21 @@ class DensitySource:
         pass
 
 
-def make_source(num, n0: float, ps):
+def density_timescale(num, h: float, gravity) -> float:
+    """The shortest time (s) over which the density term asks for a density error to be
+    corrected (``density_timescale``): 0 (always one step) or the body-force step limit."""
+    g = math.hypot(*gravity)
+    if num.density_timescale == "body_force" and g > 0.0:
+        return num.force_factor * math.sqrt(h / g)
+    return 0.0
+
+
+def make_source(num, n0: float, ps, tau: float = 0.0):
+    """The PPE source term; ``tau`` from :func:`density_timescale` (0: the step)."""
     if num.ppe_source == "continuity":
         held = (ps.kind != KIND_FLUID) if num.wall_density == "rest" else (ps.kind == KIND_DUMMY)
-        return ContinuitySource(n0, held, num.density_relaxation, num.density_reinit)
-    return DensitySource(n0, num.density_relaxation, num.compression_only)
+        return ContinuitySource(n0, held, num.density_relaxation, num.density_reinit, tau)
+    return DensitySource(n0, num.density_relaxation, num.compression_only, tau)
 
 
 # -- the pressure equation (eq 7, 12) and its floor ---------------------------------------

@@ -46,6 +46,7 @@ from mfisph.physics.terms import (
     PressureGradient,
     ProjectedUpdate,
     WallGuard,
+    density_timescale,
     make_source,
 )
 from mfisph.physics.turbulence import make_closure
@@ -132,7 +133,7 @@ class Model:
                                  scene.gravity)
                      if scene.free_surface
                      else PinnedLevel()),
-            source=make_source(num, n0, ps),
+            source=make_source(num, n0, ps, density_timescale(num, h, scene.gravity)),
             ppe=PressureEquation(ps, solver),
             floor=FLOORS[num.pressure_floor](),
             gradient=PressureGradient(num.pressure_gradient),

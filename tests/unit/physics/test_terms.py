@@ -219,3 +219,22 @@ def test_wall_density_rest_holds_the_walls_at_the_rest_number_density(wall_densi
     assert np.abs(n_int[:ps.nfluid] / m.n0 - 1.0).max() > 1e-6
     drift = np.abs(n_int[walls] / m.n0 - 1.0).max()
     assert (drift == 0.0) if wall_density == "rest" else (drift > 1e-6)
+
+
+@pytest.mark.parametrize("timescale", ["step", "body_force"])
+def test_density_timescale_spreads_the_density_correction_over_the_body_force_step(timescale):
+    """At rest (div u = 0) the continuity source is gamma (n0 - n_int)/(n0 dt T): T = dt with
+    ``step``; with ``body_force`` T = max(dt, tau), tau = force_factor sqrt(h/|g|)."""
+    m = model(density_timescale=timescale)
+    ps = m.particles
+    nf = ps.nfluid
+    ps.u[:] = 0.0
+    ps.v[:] = 0.0
+    m.source.n_int[:nf] = 0.99 * m.n0
+    nb, geom = m.locate("neighbours")
+    tau = m.numerics.force_factor * np.sqrt(m.h / 9.81)
+    for dt in (0.25 * tau, 2.0 * tau):
+        expect = 0.01 / (dt * (max(dt, tau) if timescale == "body_force" else dt))
+        rhs = m.source.rhs(ps, nb, geom, None, dt)
+        np.testing.assert_allclose(rhs[:nf], expect, rtol=1e-12)
+        assert np.all(rhs[nf:] == 0.0)
