@@ -162,7 +162,9 @@ class Numerics:
         on the lock exchange with SPS to 1.1 s at cfl 0.2, ``"body_force"`` gives -2.9 / -1.3 %
         against 0.446 m/s at dx = 0.01 / 0.005 (``"step"``: -2.6 / +0.8 %) with energy gains of
         0.00 / 1.36 % of the released PE (0.00 / 1.16 %); at dx = 0.02 the body-force limit
-        sets the step, and the two are the same run.
+        sets the step, and the two are the same run. To 2.155 s at dx = 0.005 it runs cfl 0.25
+        cleanly (+0.8 %, 1.62 %, peak speed 0.97 m/s), where ``"step"`` passes through a burst
+        at 1.6 s (+206 %), and cfl 0.2 at -1.3 % with 1.26 % (``"step"``: +0.8 %, 1.08 %).
     ppe_source : str
         Right-hand side of the PPE: ``"density"`` (the paper's eq 7 with the summed number
         density) or ``"continuity"`` (eq 7 with the number density integrated by continuity,
