@@ -46,4 +46,5 @@ time:
   snapshots: [3.0, 3.4]
 # The step is the defaults' (cfl 0.2). With density_reinit 0.02 a shorter step is the less
 # stable one: at cfl 0.05 the dx = 0.01 run diverged at t = 2.24 s (the density term corrects
-# a density error in one step, so the velocity it gives grows as the step shrinks).
+# a density error in one step, so the velocity it gives grows as the step shrinks;
+# --set density_timescale=body_force runs cfl 0.05 to 3.4 s).

@@ -151,10 +151,12 @@ class ContinuitySource:
     velocity. The summed n* of a disordered or truncated support (n = 0.995 n0 on the second
     row below the surface) reads as a density error no displacement can remove; n_int only
     changes when the flow compresses. ``reinit`` > 0 pulls n_int towards the summed density
-    where the support is full (``density_reinit``). ``held`` marks the particles whose n_int
-    stays n0: the dummies always, and with ``wall_density = rest`` the wall particles too
-    (they never move, so their volume never changes and their rows carry the divergence
-    term only); otherwise a wall particle integrates the fluid's divergence like a fluid one.
+    where the support is full (``density_reinit``). With ``tau`` > 0 (``density_timescale =
+    body_force``) the density term's dt^2 is dt max(dt, tau). ``held`` marks the particles
+    whose n_int stays n0: the dummies always, and with ``wall_density = rest`` the wall
+    particles too (they never move, so their volume never changes and their rows carry the
+    divergence term only); otherwise a wall particle integrates the fluid's divergence like a
+    fluid one.
     """
 
     def __init__(self, n0: float, held: np.ndarray, relaxation: float, reinit: float,
@@ -202,7 +204,8 @@ class ContinuitySource:
 
 class DensitySource:
     """The paper's eq 7 source, gamma (n0 - n*)/(n0 dt^2) on the summed number density n* at
-    the predicted positions (only its compressive part with ``compression_only``). Stateless:
+    the predicted positions (only its compressive part with ``compression_only``; dt^2 is
+    dt max(dt, tau) as in :class:`ContinuitySource`). Stateless:
     the summed density follows the particles wherever they move."""
 
     def __init__(self, n0: float, relaxation: float, compression_only: bool, tau: float = 0.0):
