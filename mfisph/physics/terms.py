@@ -236,13 +236,17 @@ class DensitySource:
         pass
 
 
+def body_force_step(num, h: float, gravity) -> float | None:
+    """The body-force step limit force_factor sqrt(h/|g|), s; None without gravity."""
+    g = math.hypot(*gravity)
+    return num.force_factor * math.sqrt(h / g) if g > 0.0 else None
+
+
 def density_timescale(num, h: float, gravity) -> float:
     """The shortest time (s) over which the density term asks for a density error to be
     corrected (``density_timescale``): 0 (always one step) or the body-force step limit."""
-    g = math.hypot(*gravity)
-    if num.density_timescale == "body_force" and g > 0.0:
-        return num.force_factor * math.sqrt(h / g)
-    return 0.0
+    tau = body_force_step(num, h, gravity)
+    return tau if num.density_timescale == "body_force" and tau is not None else 0.0
 
 
 def make_source(num, n0: float, ps, tau: float = 0.0):

@@ -46,6 +46,7 @@ from mfisph.physics.terms import (
     PressureGradient,
     ProjectedUpdate,
     WallGuard,
+    body_force_step,
     density_timescale,
     make_source,
 )
@@ -275,14 +276,14 @@ class Model:
         nu_t = self.closure.nu_t
         if nu_t is not None and len(nu_t):
             nu_max += float(nu_t.max())
-        g = math.hypot(*self.scene.gravity)
         limits = {"dt_max": num.dt_max}
         if umax > 0:
             limits["cfl"] = num.cfl * h / umax
         if nu_max > 0:
             limits["viscous"] = num.visc_factor * h * h / nu_max
-        if g > 0:
-            limits["force"] = num.force_factor * math.sqrt(h / g)
+        force = body_force_step(num, h, self.scene.gravity)
+        if force is not None:
+            limits["force"] = force
         name = min(limits, key=limits.get)
         dt = limits[name]
         if t_left < dt * (1 + 1e-9):
