@@ -43,16 +43,15 @@ class Numerics:
     cfl : float
         Advective time-step factor: dt <= cfl * h / max|u|, the maximum over the fluid
         particles that had a fluid neighbour at the last step (a ballistic spray particle
-        does not set the step). Default 0.2. Lock exchange with SPS to 1.1 s, medians over
-        cfl -10 / 0 / +10 %, against 0.446 m/s: at 0.2 the head speed is -11.3 / -2.6 /
-        +0.6 % at dx = 0.02 / 0.01 / 0.005 with energy gains of 0.00 / 0.00 / 1.16 % of the
-        released PE (with ``density_reinit`` 0: -13.6 / -5.2 / +0.1 %, 0.00 / 0.00 /
-        0.50 %); at 0.1 (``density_reinit`` 0), -14.1 / -8.6 / -2.6 % and 0.00 / 0.00 /
-        0.84 %, in twice the steps (dx = 0.005 to 2.155 s: 996 against 1926). From cfl ~0.14
-        at dx = 0.02 and ~0.2 at dx = 0.01 the body-force limit sets the step. 0.25 takes
-        the dx = 0.005 lock exchange to 2.155 s in 1096 steps but through a burst at 1.6 s
-        (+206 % energy; 0.46 % without ``density_reinit``): the default keeps a margin below
-        it. A much shorter step is not safer with ``density_reinit`` (see there).
+        does not set the step). Default 0.2. Lock exchange with SPS to 1.1 s against
+        0.446 m/s, cfl -10 / 0 / +10 %: at dx = 0.02 and 0.01 the body-force limit sets the
+        step from cfl ~0.14 and ~0.18 on, so the three are one run (-5.8 and -2.9 %, no
+        energy gain; how much one run's number means, see ``density_timescale``); at
+        dx = 0.005 -2.3 / -1.3 / -0.1 % with energy gains of 1.09 / 1.36 / 1.58 % of the
+        released PE. At 0.1 (``density_reinit`` 0, ``density_timescale = step``) -14.1 / -8.6
+        / -2.6 % and 0.00 / 0.00 / 0.84 %, in twice the steps (dx = 0.005 to 2.155 s: 1005
+        against 1926). 0.25 runs the dx = 0.005 lock exchange to 2.155 s too (+0.8 %, energy
+        gain 1.62 %); the default keeps a margin below it, as the gain grows with the step.
     visc_factor : float
         Viscous limit dt <= visc_factor * h^2 / max(nu + nu_t). Default 0.125.
     force_factor : float
@@ -135,36 +134,41 @@ class Numerics:
         With the continuity source, the fraction of the gap between the integrated and the
         summed number density closed each step where the support is full (n_int alone keeps
         no memory of where the particles are, so a disordered set drifts from its own
-        density unseen); 0 disables. Default 0.02. Lock exchange with SPS to 1.1 s against
-        0.446 m/s at cfl 0.2, free surface: -11.3 / -2.6 / +0.8 % at dx = 0.02 / 0.01 /
-        0.005 (-3.1 / -2.6 / -2.6 % over cfl 0.18 / 0.2 / 0.22 at dx = 0.01; 0 gives
-        -13.6 / -5.2 / +0.1 %, medians over that cfl spread); under the lid -9.7 /
-        -0.6 / -0.3 % (0: -15.6 / -11.9 / -0.9 %). It keeps runs alive where 0 fails: the
-        20 s lock exchange and stratified tank (dx = 0.02) with no energy gain (0: diverged
-        at 11.95 s; 14.9 %), density ratio 10 at dx = 0.01 to 1 s (0: diverged in ten
-        steps), the Rayleigh-Taylor box at dx = 0.01 to t = 5 (0: 3.85 s), jitter 0.2 with
-        no energy gain (0: 2.66 %). Its costs: the dx = 0.005 lock exchange gains 1.1 % of
-        the released PE (0: 0.5 %; 0.01 and 0.05 give 1.3 and 0.9 %), the internal seiche
-        damps 18 % per half period at dx = 0.01 (0: 13 %), and still water's spurious peak
-        speed is ~15 % higher. The density term corrects a density error within one step,
-        so the velocity it gives grows as 1/dt: the ramp at cfl 0.05 diverged at 2.24 s
-        (0.2 runs it; so does ``density_timescale = body_force``), and cfl 0.25 at
-        dx = 0.005 passes through a burst.
+        density unseen); 0 disables. Default 0.02. Measured with ``density_timescale =
+        step``: lock exchange with SPS to 1.1 s against 0.446 m/s at cfl 0.2, free surface:
+        -11.3 / -2.6 / +0.8 % at dx = 0.02 / 0.01 / 0.005 (0 gives -13.6 / -5.2 / +0.1 %,
+        medians over cfl 0.18 / 0.2 / 0.22); under the lid -9.7 / -0.6 / -0.3 % (0: -15.6 /
+        -11.9 / -0.9 %). It keeps runs alive where 0 fails: the 20 s lock exchange and
+        stratified tank (dx = 0.02) with no energy gain (0: diverged at 11.95 s; 14.9 %),
+        density ratio 10 at dx = 0.01 to 1 s (0: diverged in ten steps), the Rayleigh-Taylor
+        box at dx = 0.01 to t = 5 (0: 3.85 s), jitter 0.2 with no energy gain (0: 2.66 %).
+        Its costs: the dx = 0.005 lock exchange gains 1.1 % of the released PE (0: 0.5 %;
+        0.01 and 0.05 give 1.3 and 0.9 %), the internal seiche damps 18 % per half period
+        at dx = 0.01 (0: 13 %), and still water's spurious peak speed is ~15 % higher. With
+        ``"step"`` a short step made it unstable (the ramp at cfl 0.05 diverged at 2.24 s);
+        ``density_timescale = body_force`` removed that.
     density_timescale : str
         The time over which the source's density term asks for a density error to be
         corrected. ``"step"``: one step, gamma (n0 - n)/(n0 dt^2) (eq 7). ``"body_force"``:
         at least the body-force step tau = ``force_factor`` sqrt(h/|g|), gamma (n0 - n)/(n0 dt
         max(dt, tau)), so a step shorter than tau corrects the fraction dt/tau of the error.
-        Corrected in one step, the error's velocity grows as 1/dt, and a short step is the less
-        stable one: with ``density_reinit`` 0.02 the ramp at dx = 0.01 and cfl 0.05 diverged at
-        t = 2.24 s with ``"step"`` and runs to 3.4 s with ``"body_force"`` (2724 steps, though
-        with 2324 wall-guard corrections; 640 at cfl 0.2). Default ``"step"``:
-        on the lock exchange with SPS to 1.1 s at cfl 0.2, ``"body_force"`` gives -2.9 / -1.3 %
-        against 0.446 m/s at dx = 0.01 / 0.005 (``"step"``: -2.6 / +0.8 %) with energy gains of
-        0.00 / 1.36 % of the released PE (0.00 / 1.16 %); at dx = 0.02 the body-force limit
-        sets the step, and the two are the same run. To 2.155 s at dx = 0.005 it runs cfl 0.25
-        cleanly (+0.8 %, 1.62 %, peak speed 0.97 m/s), where ``"step"`` passes through a burst
-        at 1.6 s (+206 %), and cfl 0.2 at -1.3 % with 1.26 % (``"step"``: +0.8 %, 1.08 %).
+        Default ``"body_force"``. Corrected in one step, the displacement an error asks for
+        is the same whatever dt, so the velocity it leaves grows as 1/dt and every short step
+        kicks the particles: the half steps that land on output times (two even steps where
+        fewer than two full ones remain) did so once per output interval, and with
+        ``"step"`` the lock exchange's head speed depended on when the outputs fall. With
+        SPS to 1.1 s against 0.446 m/s, outputs every 0.04 / 0.05 / 0.0625 / 0.08 / 0.1 s
+        (the scene's is 0.05): at dx = 0.02 ``"step"`` gives -17.1 / -11.3 / -4.5 / -6.8 /
+        -5.5 %, ``"body_force"`` -6.9 / -5.8 / -4.5 / -5.6 / -5.1 %; at dx = 0.01 -2.7 / -2.6
+        / -4.8 / -2.5 / -7.4 % against -4.8 / -2.9 / -3.4 / -4.8 / -6.8 % (no energy gain in
+        any of the 20 runs). At dx = 0.005 (cfl 0.18 / 0.2 / 0.22) it gives -2.3 / -1.3 /
+        -0.1 % with energy gains of 1.09 / 1.36 / 1.58 % of the released PE (``"step"``:
+        +0.1 / +0.8 / +0.6 %, 1.06 / 1.16 / 1.54 %). A short step is no longer the less
+        stable one: the ramp at dx = 0.01 and cfl 0.05 diverged at t = 2.24 s with
+        ``"step"`` and runs to 3.4 s with ``"body_force"``; the dx = 0.005 lock exchange at
+        cfl 0.25 passed through a burst at 1.6 s with ``"step"`` (+206 % energy) and runs
+        cleanly with ``"body_force"`` (+0.8 %, 1.62 %); the 20 s stratified tank of the
+        stress sweep ends at 0.092 m/s (``"step"``: 0.10, above its still bound).
     ppe_source : str
         Right-hand side of the PPE: ``"density"`` (the paper's eq 7 with the summed number
         density) or ``"continuity"`` (eq 7 with the number density integrated by continuity,
@@ -239,7 +243,7 @@ class Numerics:
     wall_layers: int = 0
     pressure_gradient: str = "local_symmetric"
     density_reinit: float = 0.02
-    density_timescale: str = "step"
+    density_timescale: str = "body_force"
     position_update: str = "central"
     ppe_source: str = "continuity"
     density_relaxation: float = 1.0

@@ -44,7 +44,6 @@ time:
   end: 3.4
   output_interval: 0.05
   snapshots: [3.0, 3.4]
-# The step is the defaults' (cfl 0.2). With density_reinit 0.02 a shorter step is the less
-# stable one: at cfl 0.05 the dx = 0.01 run diverged at t = 2.24 s (the density term corrects
-# a density error in one step, so the velocity it gives grows as the step shrinks;
-# --set density_timescale=body_force runs cfl 0.05 to 3.4 s).
+# The step is the defaults' (cfl 0.2). A shorter step runs too (cfl 0.05 to 3.4 s, 2724 steps)
+# since the density term corrects over at least the body-force step (density_timescale); with
+# --set density_timescale=step the dx = 0.01 run at cfl 0.05 diverged at t = 2.24 s.

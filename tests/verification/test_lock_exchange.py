@@ -43,26 +43,24 @@ def lock_fine(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def releases(lock_fine, tmp_path_factory):
-    """The release with SPS to 1.1 s at 0.9 / 1 / 1.1 times the default cfl, at dx = 0.02 and
-    0.01: one run's head speed moves by 2-3 points with such a change, so convergence is
-    judged on the median of the three. (Where the body-force limit sets the step, as at
-    dx = 0.02, the three runs are one.)"""
+    """The release with SPS to 1.1 s, outputs every 0.04 / 0.05 (the scene's) / 0.0625 s, at
+    dx = 0.02 and 0.01. The physics is the same; only the steps that land on output times
+    move, and that alone moves one run's head speed by 1-4 points (``Numerics``,
+    ``density_timescale``), so convergence is judged on the median of the three."""
     import dataclasses
 
     runs = {}
-    default = Numerics().cfl
     for dx in (0.02, 0.01):
         runs[dx] = []
-        for factor in (0.9, 1.0, 1.1):
-            cfl = factor * default
-            if dx == 0.01 and factor == 1.0:
+        for interval in (0.04, 0.05, 0.0625):
+            if dx == 0.01 and interval == 0.05:
                 ds = lock_fine
             else:
-                out = tmp_path_factory.mktemp("lock") / f"le_{dx:g}_cfl{cfl:g}.nc"
+                out = tmp_path_factory.mktemp("lock") / f"le_{dx:g}_out{interval:g}.nc"
                 sc = load_scene(SCENES / "lock_exchange.yaml").with_run_options(dx=dx,
                                                                                t_end=1.1)
-                sc = dataclasses.replace(sc, numerics=sc.numerics.replace(cfl=cfl))
-                run(sc, out, progress=False)
+                assert sc.output_interval == 0.05
+                run(dataclasses.replace(sc, output_interval=interval), out, progress=False)
                 ds = open_trajectory(out)
             runs[dx].append(ds)
     return runs
@@ -78,19 +76,18 @@ def spread(releases):
 def test_the_release_creates_no_energy(releases):
     """A viscous release in a closed tank can only lose mechanical energy: no frame of the six
     runs rises above its start by 0.1 % of the released potential energy (measured: 0.00 % in
-    all six, as at cfl 0.1; at cfl 0.1 with ``wall_density = integrated`` 0.3 % and 1.6 % at
-    dx = 0.02 and 0.01, and with the earlier h = 1.3 dx set 1.5 % and 2.7 %,
-    ``docs/results.md``)."""
+    all six; at cfl 0.1 with ``wall_density = integrated`` 0.3 % and 1.6 % at dx = 0.02 and
+    0.01, and with the earlier h = 1.3 dx set 1.5 % and 2.7 %, ``docs/results.md``)."""
     gains = {dx: [f"{energy_gain(ds):.2%}" for ds in runs] for dx, runs in releases.items()}
     assert all(energy_gain(ds) < 1e-3 for runs in releases.values() for ds in runs), gains
 
 
 def test_head_speed_approaches_the_two_layer_theory(lock, spread):
     """The head speed at dx = 0.02 is within 20 % of the two-layer theory for the run's own
-    depth (measured: -15.2 % with SPS, -15.5 % without), and the median error over 0.9 / 1 /
-    1.1 times the default cfl shrinks from dx = 0.02 to 0.01 (measured -15.2 % and -5.1 %),
-    to within 7 % at dx = 0.01. The project's target, 5 % at dx = 0.01, is just missed; the
-    bounds record where the scheme stands, the comparison that it converges."""
+    depth (measured to 2.155 s: MEAS_ON with SPS, MEAS_OFF without), and the median error over
+    the three output intervals shrinks from dx = 0.02 to 0.01 (measured: -5.8 % and -3.4 %),
+    to within 7 % at dx = 0.01 (the project's target is 5 %; the bound leaves room for the
+    run-to-run spread of 1-4 points)."""
     mode, ds = lock
     err = head_speed(ds) / theory_head_speed(ds) - 1.0
     assert abs(err) < 0.2, f"head speed {head_speed(ds):.3f} m/s, {err:+.1%} vs theory"
