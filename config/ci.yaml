@@ -32,6 +32,11 @@ stress:
   cfl: [0.1, 0.4]
   heavy_density: [1300, 3000]
   jitter: [0.2]
+spread:
+  scene: lock_exchange
+  dx: [0.04]
+  t_end: 0.8
+  output_interval: [0.05, 0.08]
 validate:
   dx: 0.04
   t_end: 0.8

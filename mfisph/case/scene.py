@@ -171,7 +171,8 @@ class Scene:
         x0, y0, x1, y1 = self.tank_bounds()
         return x0, y0, x1, y1 + self.domain_top_margin
 
-    def with_run_options(self, dx=None, turbulence=None, t_end=None) -> Scene:
+    def with_run_options(self, dx=None, turbulence=None, t_end=None,
+                         output_interval=None) -> Scene:
         """A copy with command-line overrides applied and re-checked."""
         import dataclasses
 
@@ -180,6 +181,8 @@ class Scene:
             changes["dx"] = _positive(dx, "dx")
         if t_end is not None:
             changes["t_end"] = _positive(t_end, "t_end")
+        if output_interval is not None:
+            changes["output_interval"] = _positive(output_interval, "output_interval")
         if turbulence is not None:
             if turbulence == "off":
                 changes["turbulence_model"] = "none"

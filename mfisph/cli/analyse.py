@@ -82,6 +82,17 @@ def _validate(args):
     return 0
 
 
+def _spread(args):
+    from mfisph.studies import spread
+
+    rows = spread.summarise(args.runs, args.table, args.plot)
+    for dx, (med, lo, hi) in spread.spread_by_dx(rows).items():
+        n = sum(r["dx"] == dx for r in rows)
+        print(f"dx {dx:g}: head speed against theory median {100 * med:+.1f} % over {n} output "
+              f"intervals, from {100 * lo:+.1f} to {100 * hi:+.1f} %")
+    return 0
+
+
 def _gallery(args):
     from mfisph.studies import gallery
 
@@ -175,6 +186,8 @@ def add_commands(sub):
     pk.set_defaults(handler=_skip)
     _table_and_plot(sub, "validate", "front Froude number against two-layer theory",
                     "lock-release trajectories", _validate)
+    _table_and_plot(sub, "spread", "one run's head-speed error against moved output times",
+                    "lock-exchange trajectories that differ only in output_interval", _spread)
     pg = _table_and_plot(sub, "gallery", "gallery runs against their references: table, "
                          "one figure per case", "gallery run outputs (finished or .partial)",
                          _gallery, plot=None)

@@ -22,6 +22,8 @@ def _add_run(sub):
                    help=f"SPS turbulence on (Cs from the scene, else {SMAGORINSKY_CS}) or off "
                         "(Cs = 0)")
     p.add_argument("--t-end", type=float, help="end time, s (default: the scene's)")
+    p.add_argument("--output-interval", type=float, metavar="SECONDS",
+                   help="time between output frames, s (default: the scene's)")
     p.add_argument("--out", required=True, help="output NetCDF file")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override a numerical parameter, e.g. --set cfl=0.1 (repeatable)")
@@ -74,7 +76,8 @@ def cmd_run(args):
     from mfisph.simulation.runner import RunFailed, result_summary, run
 
     scene = load_scene(args.scene).with_run_options(dx=args.dx, turbulence=args.turbulence,
-                                                    t_end=args.t_end)
+                                                    t_end=args.t_end,
+                                                    output_interval=args.output_interval)
     if args.density:
         from mfisph.case.scene import Fluid, SceneError, _positive
 

@@ -17,8 +17,8 @@ SNAKEMAKE = [sys.executable, "-m", "snakemake"]
 
 @pytest.fixture(scope="module")
 def pipeline():
-    proc = subprocess.run(SNAKEMAKE + ["-j2", "all", "validate", "gallery", "--configfile",
-                                       "config/ci.yaml"],
+    proc = subprocess.run(SNAKEMAKE + ["-j2", "all", "validate", "gallery", "spread",
+                                       "--configfile", "config/ci.yaml"],
                           cwd=ROOT, capture_output=True, text=True, timeout=3000)
     assert proc.returncode == 0, proc.stderr[-3000:]
     return RES
@@ -93,6 +93,31 @@ def test_validation_table_against_two_layer_theory(pipeline):
         assert float(r["theory_speed"]) == pytest.approx(theory, rel=1e-9)
         assert 0.0 < float(r["head_speed"]) < 2.0 * theory
     assert (pipeline / "validate" / "froude.png").stat().st_size > 5000
+
+
+def test_spread_table_moves_only_the_output_times(pipeline):
+    """One row per output interval of the CI config, each run the same release with its own
+    interval (the file's attribute); each row's error is recomputed from its trajectory, and
+    the resolution's median and range are those of its rows; the plot is drawn."""
+    import csv
+
+    from mfisph.analysis.measures import head_speed, theory_head_speed
+    from mfisph.io.trajectory import open_trajectory
+
+    with open(pipeline / "spread" / "head_speed_spread.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert sorted(float(r["output_interval_s"]) for r in rows) == [0.05, 0.08]
+    errors = []
+    for r in rows:
+        with open_trajectory(r["run"]) as ds:
+            assert float(ds.attrs["output_interval"]) == float(r["output_interval_s"])
+            err = head_speed(ds) / theory_head_speed(ds) - 1.0
+        assert float(r["error"]) == pytest.approx(err, abs=1e-12)
+        errors.append(err)
+    for r in rows:
+        assert float(r["median_error_at_dx"]) == pytest.approx(np.median(errors), abs=1e-12)
+        assert float(r["spread_at_dx"]) == pytest.approx(max(errors) - min(errors), abs=1e-12)
+    assert (pipeline / "spread" / "head_speed_spread.png").stat().st_size > 5000
 
 
 def test_gallery_table_and_figures(pipeline):

@@ -20,7 +20,7 @@ from mfisph.analysis.measures import (
     head_speed,
     theory_head_speed,
 )
-from mfisph.defaults import NU_WATER, Numerics
+from mfisph.defaults import NU_WATER
 from mfisph.io.trajectory import open_trajectory
 
 

@@ -96,6 +96,11 @@ VAL = config.get("validate", {})
 VAL_CASES = {f"{scene}_rho{rho:g}": (scene, rho)
              for scene in VAL.get("scenes", []) for rho in VAL.get("heavy_density", [])}
 
+# -- one run's head-speed spread: the same release with only its output times moved
+SPR = config.get("spread", {})
+SPR_CASES = {f"{SPR.get('scene', 'lock_exchange')}_dx{dx:g}_out{iv:g}": (dx, iv)
+             for dx in SPR.get("dx", []) for iv in SPR.get("output_interval", [])}
+
 # -- the gallery of standard scenes (config `gallery:` scene -> resolutions)
 GAL = config.get("gallery", {})
 GAL_CASES = {f"{scene}_dx{dx:g}": (scene, dx) for scene, dxs in GAL.items() for dx in dxs}

@@ -35,3 +35,41 @@ rule validate:
         f"{RES}/logs/validate.log",
     shell:
         "mfisph validate {input} --table {output.table} --plot {output.plot} > {log} 2>&1"
+
+
+# How much one run's head speed means (`snakemake -j2 spread`): the lock exchange with SPS at
+# each resolution of config `spread:`, once per output interval; only the steps that land on
+# output times differ between the runs of one resolution (mfisph/studies/spread.py).
+rule spread_run:
+    conda:
+        "../envs/mfisph.yaml"
+    input:
+        scene=f"config/scenes/{SPR.get('scene', 'lock_exchange')}.yaml",
+    output:
+        f"{RES}/spread/{{case}}.nc",
+    log:
+        f"{RES}/logs/spread/{{case}}.log",
+    params:
+        dx=lambda w: SPR_CASES[w.case][0],
+        interval=lambda w: SPR_CASES[w.case][1],
+        t_end=SPR.get("t_end", 1.1),
+    threads: 1
+    shell:
+        "NUMBA_NUM_THREADS={threads} mfisph run {input.scene} --dx {params.dx} "
+        "--turbulence on --t-end {params.t_end} --output-interval {params.interval} "
+        "--out {output} --overwrite --progress on 2> {log}"
+
+
+rule spread:
+    conda:
+        "../envs/mfisph.yaml"
+    input:
+        expand(f"{RES}/spread/{{case}}.nc", case=SPR_CASES),
+    output:
+        table=f"{RES}/spread/head_speed_spread.csv",
+        plot=report(f"{RES}/spread/head_speed_spread.png", caption="../report/spread.rst",
+                    category="Fast and accurate"),
+    log:
+        f"{RES}/logs/spread.log",
+    shell:
+        "mfisph spread {input} --table {output.table} --plot {output.plot} > {log} 2>&1"

@@ -54,6 +54,14 @@ properties:
       t_end: {type: number, exclusiveMinimum: 0}
       heavy_density: {type: array, items: {type: number, exclusiveMinimum: 0}}
       scenes: {type: array, items: {type: string, pattern: "^[A-Za-z0-9_.-]+$"}}
+  spread:
+    type: object
+    additionalProperties: false
+    properties:
+      scene: {type: string, pattern: "^[A-Za-z0-9_.-]+$"}
+      dx: {type: array, items: {type: number, exclusiveMinimum: 0}}
+      t_end: {type: number, exclusiveMinimum: 0}
+      output_interval: {type: array, minItems: 2, items: {type: number, exclusiveMinimum: 0}}
   gallery:
     type: object
     additionalProperties: false

@@ -89,6 +89,8 @@ def test_existing_result_is_never_overwritten(tmp_path):
     (["run", SCENE, "--dx", "nan", "--out", "x.nc"], "dx must be positive"),
     (["run", SCENE, "--dx", "0.5", "--out", "x.nc"], "too large"),
     (["run", SCENE, "--t-end", "0", "--out", "x.nc"], "t_end must be positive"),
+    (["run", SCENE, "--output-interval", "0", "--out", "x.nc"],
+     "output_interval must be positive"),
     (["run", SCENE, "--set", "kernel=gauss", "--out", "x.nc"], "kernel"),
     (["run", SCENE, "--set", "bogus=1", "--out", "x.nc"], "unknown numerical parameter"),
     (["run", SCENE, "--set", "ppe_rebuild_every=0", "--out", "x.nc"], "ppe_rebuild_every"),
