@@ -55,7 +55,7 @@ validate:
 # the steps that land on output times move), to read how much one run's head speed means
 spread:
   scene: lock_exchange
-  dx: [0.02, 0.01]
+  dx: [0.02, 0.01, 0.005]
   t_end: 1.1
   output_interval: [0.04, 0.05, 0.0625, 0.08, 0.1]
 # `snakemake -j2 gallery`: standard scenes against published data (mfisph/studies/gallery.py),

@@ -45,7 +45,7 @@ def lock_fine(tmp_path_factory):
 def releases(lock_fine, tmp_path_factory):
     """The release with SPS to 1.1 s, outputs every 0.04 / 0.05 (the scene's) / 0.0625 s, at
     dx = 0.02 and 0.01. The physics is the same; only the steps that land on output times
-    move, and that alone moves one run's head speed by 1-4 points (``Numerics``,
+    move, and that alone moves one run's head speed by 1-6 points (``Numerics``,
     ``density_timescale``), so convergence is judged on the median of the three."""
     import dataclasses
 
@@ -87,7 +87,7 @@ def test_head_speed_approaches_the_two_layer_theory(lock, spread):
     depth (measured to 2.155 s: -7.6 % with SPS, -9.9 % without), and the median error over
     the three output intervals shrinks from dx = 0.02 to 0.01 (measured: -7.5 % and -3.4 %),
     to within 7 % at dx = 0.01 (the project's target is 5 %; the bound leaves room for the
-    run-to-run spread of 1-4 points)."""
+    run-to-run spread of 1-6 points)."""
     mode, ds = lock
     err = head_speed(ds) / theory_head_speed(ds) - 1.0
     assert abs(err) < 0.2, f"head speed {head_speed(ds):.3f} m/s, {err:+.1%} vs theory"
