@@ -147,6 +147,23 @@ class Numerics:
         at dx = 0.01 (0: 13 %), and still water's spurious peak speed is ~15 % higher. With
         ``"step"`` a short step made it unstable (the ramp at cfl 0.05 diverged at 2.24 s);
         ``density_timescale = body_force`` removed that.
+    density_reinit_target : str
+        Where the summed number density that ``density_reinit`` pulls n_int towards is
+        measured. ``"predicted"``: n* at the predicted positions r* of the step (eq 7's n*),
+        which still hold the compression the step's pressure then removes. ``"moved"``: at
+        the positions the step moved the particles to, summed at the start of the next step
+        on the neighbour list that step builds anyway (one kernel sum, no search). Default
+        ``"predicted"``. Near the bed and wherever u* converges, n* exceeds the density the
+        step ends with, so ``"predicted"`` keeps n_int too high there and the density term
+        asks for an expansion the particles then make: the set dilates, and the centre of
+        mass rises. Lock exchange with SPS to 1.1 s, dx = 0.005, cfl 0.18 / 0.2 / 0.22:
+        ``"moved"`` -0.2 / -1.0 / +0.2 % against 0.446 m/s with energy gains of 0.42 / 0.32
+        / 0.55 % of the released PE (``"predicted"``: -2.3 / -1.3 / -0.1 %, 1.09 / 1.36 /
+        1.58 %); to 2.155 s -1.0 % and 0.29 % (1.26 %); at dx = 0.02 / 0.01 -5.9 / -4.5 %,
+        no energy gain (-5.8 / -2.9 %, inside the spread of ``snakemake -j2 spread``).
+        Still water and two layers at rest at dx = 0.01 to 5 s are unchanged (peak 0.139 /
+        0.148 m/s against 0.123 / 0.136). Not the default yet: the gallery and the sweeps
+        have not been run with it.
     density_timescale : str
         The time over which the source's density term asks for a density error to be
         corrected. ``"step"``: one step, gamma (n0 - n)/(n0 dt^2) (eq 7). ``"body_force"``:
@@ -243,6 +260,7 @@ class Numerics:
     wall_layers: int = 0
     pressure_gradient: str = "local_symmetric"
     density_reinit: float = 0.02
+    density_reinit_target: str = "predicted"
     density_timescale: str = "body_force"
     position_update: str = "central"
     ppe_source: str = "continuity"
@@ -272,7 +290,9 @@ class Numerics:
         if self.ppe_source != "density":
             off.add("compression_only")
         else:
-            off.update({"density_reinit", "wall_density"})
+            off.update({"density_reinit", "density_reinit_target", "wall_density"})
+        if self.density_reinit == 0.0:
+            off.add("density_reinit_target")
         if self.ppe_solver != "amg":
             off.update({"ppe_rebuild_every", "ppe_rtol", "ppe_maxiter", "ppe_amg_theta"})
         return off
@@ -282,6 +302,7 @@ CHOICES = {
     "kernel": ("wendland_c2", "cubic_spline"),
     "ppe_solver": ("amg", "direct"),
     "ppe_source": ("continuity", "density"),
+    "density_reinit_target": ("predicted", "moved"),
     "density_timescale": ("step", "body_force"),
     "position_update": ("central", "projected"),
     "pressure_gradient": ("local_symmetric", "volume_symmetric", "difference"),

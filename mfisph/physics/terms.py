@@ -151,8 +151,11 @@ class ContinuitySource:
     velocity. The summed n* of a disordered or truncated support (n = 0.995 n0 on the second
     row below the surface) reads as a density error no displacement can remove; n_int only
     changes when the flow compresses. ``reinit`` > 0 pulls n_int towards the summed density
-    where the support is full (``density_reinit``). With ``tau`` > 0 (``density_timescale =
-    body_force``) the density term's dt^2 is dt max(dt, tau). ``held`` marks the particles
+    where the support is full (``density_reinit``): n* at the predicted positions, or with
+    ``pull_moved`` (``density_reinit_target = moved``) the density at the positions the step
+    moved the particles to, summed when the next step starts (:meth:`start_of_step`). With
+    ``tau`` > 0 (``density_timescale = body_force``) the density term's dt^2 is dt max(dt,
+    tau). ``held`` marks the particles
     whose n_int stays n0: the dummies always, and with ``wall_density = rest`` the wall
     particles too (they never move, so their volume never changes and their rows carry the
     divergence term only); otherwise a wall particle integrates the fluid's divergence like a
@@ -160,13 +163,15 @@ class ContinuitySource:
     """
 
     def __init__(self, n0: float, held: np.ndarray, relaxation: float, reinit: float,
-                 tau: float = 0.0):
+                 tau: float = 0.0, pull_moved: bool = False):
         self.n0 = n0
         self.relaxation = relaxation
         self.reinit = reinit
         self.tau = tau
         self.held = held
         self.n_int = np.full(held.shape[0], n0)
+        self.wants_start_density = pull_moved and reinit > 0.0
+        self.full = np.zeros(0, dtype=bool)  # where the next step's pull applies (pull_moved)
 
     def rhs(self, ps, nb, geom, n_star, dt):
         div = _fluid_divergence(ps, nb, geom)
@@ -177,12 +182,22 @@ class ContinuitySource:
         """Integrate n_int over the step with the corrected velocity."""
         div = _fluid_divergence(ps, nb, geom)
         n_new = self.n_int * (1.0 - dt * div)
-        if self.reinit > 0.0:
+        if self.wants_start_density:
+            self.full = ~near_surface(*nb, surface)
+        elif self.reinit > 0.0:
             full = ~near_surface(*nb, surface)
             n_new[full] += self.reinit * (n_star[full] - n_new[full])
         self.n_int = n_new
         self.n_int[surface] = self.n0
         self.n_int[self.held] = self.n0
+
+    def start_of_step(self, n_now):
+        """With ``pull_moved``: pull n_int towards ``n_now``, the summed number density at the
+        positions the last step ended on (1/m^2), where that step found a full support."""
+        full = self.full
+        if full.size:
+            self.n_int[full] += self.reinit * (n_now[full] - self.n_int[full])
+            self.n_int[self.held] = self.n0
 
     def moved(self, ps, nb, geom, sx, sy):
         """The particles were shifted by (sx, sy): n(r + dr) = n + dr . grad n."""
@@ -195,11 +210,13 @@ class ContinuitySource:
         self.n_int[:mask.shape[0]][mask] = self.n0
 
     def state_dict(self) -> dict:
-        return {"n_int": self.n_int}
+        return {"n_int": self.n_int, "reinit_full": self.full}
 
     def load_state(self, state):
         if state["n_int"].size:
             self.n_int = state["n_int"].copy()
+        if "reinit_full" in state:
+            self.full = state["reinit_full"].astype(bool)
 
 
 class DensitySource:
@@ -207,6 +224,8 @@ class DensitySource:
     the predicted positions (only its compressive part with ``compression_only``; dt^2 is
     dt max(dt, tau) as in :class:`ContinuitySource`). Stateless:
     the summed density follows the particles wherever they move."""
+
+    wants_start_density = False
 
     def __init__(self, n0: float, relaxation: float, compression_only: bool, tau: float = 0.0):
         self.n0 = n0
@@ -253,7 +272,8 @@ def make_source(num, n0: float, ps, tau: float = 0.0):
     """The PPE source term; ``tau`` from :func:`density_timescale` (0: the step)."""
     if num.ppe_source == "continuity":
         held = (ps.kind != KIND_FLUID) if num.wall_density == "rest" else (ps.kind == KIND_DUMMY)
-        return ContinuitySource(n0, held, num.density_relaxation, num.density_reinit, tau)
+        return ContinuitySource(n0, held, num.density_relaxation, num.density_reinit, tau,
+                                pull_moved=num.density_reinit_target == "moved")
     return DensitySource(n0, num.density_relaxation, num.compression_only, tau)
 
 

@@ -187,6 +187,9 @@ class Model:
         gx, gy = self.scene.gravity
         nb, geom = self.locate("neighbours")
         t0 = time.perf_counter()
+        if self.source.wants_start_density:  # density_reinit_target = moved
+            w0 = kernel_w(0.0, self.h, KERNELS[self.numerics.kernel])
+            self.source.start_of_step(number_density(*nb, geom[2], w0))
         ax, ay = viscous_acceleration(*nb, *geom[:2], geom[3], ps.vol, ps.rho, ps.nu,
                                       ps.u, ps.v, nf)
         tx, ty, diag.nu_t = self.closure.acceleration(ps, nb, geom)

@@ -238,3 +238,29 @@ def test_density_timescale_spreads_the_density_correction_over_the_body_force_st
         rhs = m.source.rhs(ps, nb, geom, None, dt)
         np.testing.assert_allclose(rhs[:nf], expect, rtol=1e-12)
         assert np.all(rhs[nf:] == 0.0)
+
+
+def test_reinit_target_moved_pulls_towards_the_density_where_the_step_ended():
+    """With ``density_reinit_target = moved`` the pull towards the summed density happens when
+    the next step starts, on the density summed at the positions the last step ended on: after
+    a step, n_int moves by exactly ``density_reinit`` of the gap to that density where the
+    support was full, the wall and dummy rows stay n0, and the mask survives a checkpoint."""
+    from mfisph.physics.kernels import KERNELS, kernel_w
+    from mfisph.physics.operators import number_density
+
+    m = run(model(turbulence="on", density_reinit_target="moved"), steps=4)
+    src, ps = m.source, m.particles
+    full = src.full.copy()
+    assert full.any() and not full.all()
+    before = src.n_int.copy()
+    nb, geom = m.locate("neighbours")
+    n_now = number_density(*nb, geom[2], kernel_w(0.0, m.h, KERNELS[m.numerics.kernel]))
+    src.start_of_step(n_now)
+    moved = full & (ps.kind == 0)
+    np.testing.assert_allclose(src.n_int[moved],
+                               before[moved] + 0.02 * (n_now[moved] - before[moved]), rtol=1e-14)
+    assert np.all(src.n_int[~full] == before[~full])
+    assert np.all(src.n_int[ps.kind != 0] == m.n0)
+    fresh = model(turbulence="on", density_reinit_target="moved")
+    fresh.source.load_state(src.state_dict())
+    assert np.array_equal(fresh.source.full, full)
