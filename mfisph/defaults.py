@@ -153,7 +153,7 @@ class Numerics:
         which still hold the compression the step's pressure then removes. ``"moved"``: at
         the positions the step moved the particles to, summed at the start of the next step
         on the neighbour list that step builds anyway (one kernel sum, no search). Default
-        ``"predicted"``. Near the bed and wherever u* converges, n* exceeds the density the
+        ``"moved"``. Near the bed and wherever u* converges, n* exceeds the density the
         step ends with, so ``"predicted"`` keeps n_int too high there and the density term
         asks for an expansion the particles then make: the set dilates, and the centre of
         mass rises. Lock exchange with SPS to 1.1 s, dx = 0.005, cfl 0.18 / 0.2 / 0.22:
@@ -162,8 +162,7 @@ class Numerics:
         1.58 %); to 2.155 s -1.0 % and 0.29 % (1.26 %); at dx = 0.02 / 0.01 -5.9 / -4.5 %,
         no energy gain (-5.8 / -2.9 %, inside the spread of ``snakemake -j2 spread``).
         Still water and two layers at rest at dx = 0.01 to 5 s are unchanged (peak 0.139 /
-        0.148 m/s against 0.123 / 0.136). Not the default yet: the gallery and the sweeps
-        have not been run with it.
+        0.148 m/s against 0.123 / 0.136). Inactive with ``density_reinit`` 0.
     density_timescale : str
         The time over which the source's density term asks for a density error to be
         corrected. ``"step"``: one step, gamma (n0 - n)/(n0 dt^2) (eq 7). ``"body_force"``:
@@ -260,7 +259,7 @@ class Numerics:
     wall_layers: int = 0
     pressure_gradient: str = "local_symmetric"
     density_reinit: float = 0.02
-    density_reinit_target: str = "predicted"
+    density_reinit_target: str = "moved"
     density_timescale: str = "body_force"
     position_update: str = "central"
     ppe_source: str = "continuity"
