@@ -45,13 +45,14 @@ class Numerics:
         particles that had a fluid neighbour at the last step (a ballistic spray particle
         does not set the step). Default 0.2. Lock exchange with SPS to 1.1 s against
         0.446 m/s, cfl -10 / 0 / +10 %: at dx = 0.02 and 0.01 the body-force limit sets the
-        step from cfl ~0.14 and ~0.18 on, so the three are one run (-5.8 and -2.9 %, no
-        energy gain; how much one run's number means, see ``density_timescale``); at
-        dx = 0.005 -2.3 / -1.3 / -0.1 % with energy gains of 1.09 / 1.36 / 1.58 % of the
+        step from cfl ~0.14 and ~0.18 on, so the three are one run (-5.9 and -4.5 %, no
+        energy gain; how much one run's number means: ``snakemake -j2 spread``); at
+        dx = 0.005 -0.2 / -1.0 / +0.2 % with energy gains of 0.42 / 0.32 / 0.55 % of the
         released PE. At 0.1 (``density_reinit`` 0, ``density_timescale = step``) -14.1 / -8.6
-        / -2.6 % and 0.00 / 0.00 / 0.84 %, in twice the steps (dx = 0.005 to 2.155 s: 1005
-        against 1926). 0.25 runs the dx = 0.005 lock exchange to 2.155 s too (+0.8 %, energy
-        gain 1.62 %); the default keeps a margin below it, as the gain grows with the step.
+        / -2.6 % and 0.00 / 0.00 / 0.84 %, in twice the steps (dx = 0.005 to 2.155 s: 1039
+        against 1926). 0.25 runs the dx = 0.005 lock exchange to 2.155 s too (with
+        ``density_reinit_target = predicted``: +0.8 %, energy gain 1.62 %); the default keeps a
+        margin below it, as the gain grows with the step.
     visc_factor : float
         Viscous limit dt <= visc_factor * h^2 / max(nu + nu_t). Default 0.125.
     force_factor : float
@@ -173,7 +174,7 @@ class Numerics:
         kicks the particles: the half steps that land on output times (two even steps where
         fewer than two full ones remain) did so once per output interval, and with
         ``"step"`` the lock exchange's head speed depended on when the outputs fall. With
-        SPS to 1.1 s against 0.446 m/s, outputs every 0.04 / 0.05 / 0.0625 / 0.08 / 0.1 s
+        ``density_reinit_target = predicted``, SPS to 1.1 s against 0.446 m/s, outputs every 0.04 / 0.05 / 0.0625 / 0.08 / 0.1 s
         (the scene's is 0.05): at dx = 0.02 ``"step"`` gives -17.1 / -11.3 / -4.5 / -6.8 /
         -5.5 %, ``"body_force"`` -6.9 / -5.8 / -4.5 / -5.6 / -5.1 %; at dx = 0.01 -2.7 / -2.6
         / -4.8 / -2.5 / -7.4 % against -4.8 / -2.9 / -3.4 / -4.8 / -6.8 % (no energy gain in

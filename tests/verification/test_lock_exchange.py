@@ -85,7 +85,7 @@ def test_the_release_creates_no_energy(releases):
 def test_head_speed_approaches_the_two_layer_theory(lock, spread):
     """The head speed at dx = 0.02 is within 20 % of the two-layer theory for the run's own
     depth (measured to 2.155 s: -7.6 % with SPS, -9.9 % without), and the median error over
-    the three output intervals shrinks from dx = 0.02 to 0.01 (measured: -7.5 % and -3.4 %),
+    the three output intervals shrinks from dx = 0.02 to 0.01 (measured: -7.6 % and -4.7 %),
     to within 7 % at dx = 0.01 (the project's target is 5 %; the bound leaves room for the
     run-to-run spread of 1-6 points)."""
     mode, ds = lock

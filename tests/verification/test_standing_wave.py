@@ -23,7 +23,7 @@ def test_wave_runs_to_its_end_with_no_particle_lost(row):
 
 def test_period_and_damping_follow_linear_theory(row):
     """Damped-cosine fit over the first 2.25 periods: period within the gallery's 3 % and at
-    most 5 % of the amplitude lost per half period (measured at dx = 0.01: -0.6 % and 2.9 %;
-    at dx = 0.02 -1.2 % and 5.2 %, so this test runs at 0.01)."""
+    most 5 % of the amplitude lost per half period (measured at dx = 0.01: -0.6 % and 3.0 %;
+    at dx = 0.02 -1.0 % and 6.4 %, so this test runs at 0.01)."""
     assert abs(row["period_error"]) <= StandingWave.tolerance
     assert 0.0 < row["amplitude_loss_per_half_period"] <= StandingWave.damping_tolerance
