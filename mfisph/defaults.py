@@ -165,27 +165,27 @@ class Numerics:
         Still water and two layers at rest at dx = 0.01 to 5 s are unchanged (peak 0.139 /
         0.148 m/s against 0.123 / 0.136). Inactive with ``density_reinit`` 0.
     density_timescale : str
-        The time over which the source's density term asks for a density error to be
-        corrected. ``"step"``: one step, gamma (n0 - n)/(n0 dt^2) (eq 7). ``"body_force"``:
-        at least the body-force step tau = ``force_factor`` sqrt(h/|g|), gamma (n0 - n)/(n0 dt
-        max(dt, tau)), so a step shorter than tau corrects the fraction dt/tau of the error.
-        Default ``"body_force"``. Corrected in one step, the displacement an error asks for
-        is the same whatever dt, so the velocity it leaves grows as 1/dt and every short step
-        kicks the particles: the half steps that land on output times (two even steps where
-        fewer than two full ones remain) did so once per output interval, and with
-        ``"step"`` the lock exchange's head speed depended on when the outputs fall. With
-        ``density_reinit_target = predicted``, SPS to 1.1 s against 0.446 m/s, outputs every 0.04 / 0.05 / 0.0625 / 0.08 / 0.1 s
-        (the scene's is 0.05): at dx = 0.02 ``"step"`` gives -17.1 / -11.3 / -4.5 / -6.8 /
-        -5.5 %, ``"body_force"`` -6.9 / -5.8 / -4.5 / -5.6 / -5.1 %; at dx = 0.01 -2.7 / -2.6
-        / -4.8 / -2.5 / -7.4 % against -4.8 / -2.9 / -3.4 / -4.8 / -6.8 % (no energy gain in
-        any of the 20 runs). At dx = 0.005 (cfl 0.18 / 0.2 / 0.22) it gives -2.3 / -1.3 /
-        -0.1 % with energy gains of 1.09 / 1.36 / 1.58 % of the released PE (``"step"``:
-        +0.1 / +0.8 / +0.6 %, 1.06 / 1.16 / 1.54 %). A short step is no longer the less
-        stable one: the ramp at dx = 0.01 and cfl 0.05 diverged at t = 2.24 s with
-        ``"step"`` and runs to 3.4 s with ``"body_force"``; the dx = 0.005 lock exchange at
-        cfl 0.25 passed through a burst at 1.6 s with ``"step"`` (+206 % energy) and runs
-        cleanly with ``"body_force"`` (+0.8 %, 1.62 %); the 20 s stratified tank of the
-        stress sweep ends at 0.092 m/s (``"step"``: 0.10, above its still bound).
+        The time over which the source's density term asks for a density error to be corrected.
+        ``"step"``: one step, gamma (n0 - n)/(n0 dt^2) (eq 7). ``"body_force"``: at least the
+        body-force step tau = ``force_factor`` sqrt(h/|g|), gamma (n0 - n)/(n0 dt max(dt, tau)),
+        so a step shorter than tau corrects the fraction dt/tau of the error. Default
+        ``"body_force"``. Corrected in one step, the displacement an error asks for is the same
+        whatever dt, so the velocity it leaves grows as 1/dt and every short step kicks the
+        particles: the half steps that land on output times (two even steps where fewer than two
+        full ones remain) did so once per output interval, and with ``"step"`` the lock
+        exchange's head speed depended on when the outputs fall. With ``density_reinit_target =
+        predicted``, SPS to 1.1 s against 0.446 m/s, outputs every 0.04 / 0.05 / 0.0625 / 0.08 /
+        0.1 s (the scene's is 0.05): at dx = 0.02 ``"step"`` gives -17.1 / -11.3 / -4.5 / -6.8 /
+        -5.5 %, ``"body_force"`` -6.9 / -5.8 / -4.5 / -5.6 / -5.1 %; at dx = 0.01 -2.7 / -2.6 /
+        -4.8 / -2.5 / -7.4 % against -4.8 / -2.9 / -3.4 / -4.8 / -6.8 % (no energy gain in any
+        of the 20 runs). At dx = 0.005 (cfl 0.18 / 0.2 / 0.22) it gives -2.3 / -1.3 / -0.1 %
+        with energy gains of 1.09 / 1.36 / 1.58 % of the released PE (``"step"``: +0.1 / +0.8 /
+        +0.6 %, 1.06 / 1.16 / 1.54 %). A short step is no longer the less stable one: the ramp
+        at dx = 0.01 and cfl 0.05 diverged at t = 2.24 s with ``"step"`` and runs to 3.4 s with
+        ``"body_force"``; the dx = 0.005 lock exchange at cfl 0.25 passed through a burst at 1.6
+        s with ``"step"`` (+206 % energy) and runs cleanly with ``"body_force"`` (+0.8 %, 1.62
+        %); the 20 s stratified tank of the stress sweep ends at 0.092 m/s (``"step"``: 0.10,
+        above its still bound).
     ppe_source : str
         Right-hand side of the PPE: ``"density"`` (the paper's eq 7 with the summed number
         density) or ``"continuity"`` (eq 7 with the number density integrated by continuity,

@@ -84,7 +84,7 @@ def test_the_release_creates_no_energy(releases):
 
 def test_head_speed_approaches_the_two_layer_theory(lock, spread):
     """The head speed at dx = 0.02 is within 20 % of the two-layer theory for the run's own
-    depth (measured to 2.155 s: -7.6 % with SPS, -9.9 % without), and the median error over
+    depth (measured to 2.155 s: -7.7 % with SPS, -7.7 % without), and the median error over
     the three output intervals shrinks from dx = 0.02 to 0.01 (measured: -7.6 % and -4.7 %),
     to within 7 % at dx = 0.01 (the project's target is 5 %; the bound leaves room for the
     run-to-run spread of 1-6 points)."""
@@ -145,8 +145,10 @@ def lids(tmp_path_factory):
 
 def test_under_a_rigid_lid_the_head_speed_approaches_the_two_layer_theory(lids):
     """The two-layer theory has a rigid lid; under one the paper's release is the flow it
-    describes. Measured: -10.3 % at dx = 0.02 (theory for the 0.26 m the lattice holds),
-    -4.3 % at 0.01 (and -1.8 % at 0.005, not run here): the error shrinks with dx."""
+    describes. Measured: -9.9 % at dx = 0.02 (theory for the 0.26 m the lattice holds),
+    -7.9 % at 0.01 (and +0.7 % at 0.005, not run here): the error shrinks with dx. At dx =
+    0.01 this is one of the noisiest numbers of the project (-16.1 ... -0.7 % when only the
+    output interval moves, ``docs/results.md``)."""
     errs = {dx: head_speed(ds) / theory_head_speed(ds) - 1.0 for dx, ds in lids.items()}
     assert abs(errs[0.02]) < 0.25, errs
     assert abs(errs[0.01]) < abs(errs[0.02]), errs
