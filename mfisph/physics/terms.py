@@ -155,11 +155,10 @@ class ContinuitySource:
     ``pull_moved`` (``density_reinit_target = moved``) the density at the positions the step
     moved the particles to, summed when the next step starts (:meth:`start_of_step`). With
     ``tau`` > 0 (``density_timescale = body_force``) the density term's dt^2 is dt max(dt,
-    tau). ``held`` marks the particles
-    whose n_int stays n0: the dummies always, and with ``wall_density = rest`` the wall
-    particles too (they never move, so their volume never changes and their rows carry the
-    divergence term only); otherwise a wall particle integrates the fluid's divergence like a
-    fluid one.
+    tau). ``held`` marks the particles whose n_int stays n0: the dummies always, and with
+    ``wall_density = rest`` the wall particles too (they never move, so their volume never
+    changes and their rows carry the divergence term only); otherwise a wall particle
+    integrates the fluid's divergence like a fluid one.
     """
 
     def __init__(self, n0: float, held: np.ndarray, relaxation: float, reinit: float,
@@ -171,7 +170,7 @@ class ContinuitySource:
         self.held = held
         self.n_int = np.full(held.shape[0], n0)
         self.wants_start_density = pull_moved and reinit > 0.0
-        self.full = np.zeros(0, dtype=bool)  # where the next step's pull applies (pull_moved)
+        self.full = np.zeros(0, dtype=bool)  # the next step's pull: full support, not held
 
     def rhs(self, ps, nb, geom, n_star, dt):
         div = _fluid_divergence(ps, nb, geom)
@@ -183,7 +182,7 @@ class ContinuitySource:
         div = _fluid_divergence(ps, nb, geom)
         n_new = self.n_int * (1.0 - dt * div)
         if self.wants_start_density:
-            self.full = ~near_surface(*nb, surface)
+            self.full = ~near_surface(*nb, surface) & ~self.held
         elif self.reinit > 0.0:
             full = ~near_surface(*nb, surface)
             n_new[full] += self.reinit * (n_star[full] - n_new[full])
@@ -197,7 +196,6 @@ class ContinuitySource:
         full = self.full
         if full.size:
             self.n_int[full] += self.reinit * (n_now[full] - self.n_int[full])
-            self.n_int[self.held] = self.n0
 
     def moved(self, ps, nb, geom, sx, sy):
         """The particles were shifted by (sx, sy): n(r + dr) = n + dr . grad n."""
