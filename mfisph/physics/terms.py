@@ -324,25 +324,56 @@ class PressureEquation:
         self.solver.rebuilds = int(state["ppe_rebuilds"])
 
 
-class ClampEverywhere:
-    """P < 0 -> 0 everywhere (``pressure_floor = everywhere``)."""
+class _Floor:
+    """Counts what a pressure floor clamps where the clamp is not part of the scheme: deep
+    particles (neither on the free surface nor within one support of it; fluid and wall
+    rows), whose negative gauge pressure is a solution the floor overrides. ``deep_clamped``
+    counts particle-steps, ``deep_clamp_steps`` the steps with at least one (output
+    attributes ``n_deep_clamped`` / ``n_deep_clamp_steps``)."""
 
-    def apply(self, p, nb, surface):
-        np.maximum(p, 0.0, out=p)
+    def __init__(self):
+        self.deep_clamped = 0
+        self.deep_clamp_steps = 0
+
+    def _count(self, negative, nb, surface, unknowns):
+        deep = negative & ~near_surface(*nb, surface)
+        if unknowns is not None:
+            deep &= unknowns
+        k = int(deep.sum())
+        self.deep_clamped += k
+        self.deep_clamp_steps += int(k > 0)
+
+    def state_dict(self) -> dict:
+        return {"deep_clamped": self.deep_clamped, "deep_clamp_steps": self.deep_clamp_steps}
+
+    def load_state(self, state):
+        self.deep_clamped = int(state.get("deep_clamped", 0))
+        self.deep_clamp_steps = int(state.get("deep_clamp_steps", 0))
 
 
-class ClampNearSurface:
-    """P < 0 -> 0 on and within one support of the free surface."""
+class ClampEverywhere(_Floor):
+    """P < 0 -> 0 everywhere (``pressure_floor = everywhere``); ``unknowns`` marks the rows
+    the PPE solved (the dummies only mirror them), which the deep count is taken over."""
 
-    def apply(self, p, nb, surface):
+    def apply(self, p, nb, surface, unknowns=None):
+        negative = p < 0.0
+        if negative.any():
+            self._count(negative, nb, surface, unknowns)
+            p[negative] = 0.0
+
+
+class ClampNearSurface(_Floor):
+    """P < 0 -> 0 on and within one support of the free surface (never deep)."""
+
+    def apply(self, p, nb, surface, unknowns=None):
         near = near_surface(*nb, surface)
         p[near & (p < 0.0)] = 0.0
 
 
-class NoClamp:
+class NoClamp(_Floor):
     """The solved pressure as it is (``pressure_floor = none``)."""
 
-    def apply(self, p, nb, surface):
+    def apply(self, p, nb, surface, unknowns=None):
         pass
 
 

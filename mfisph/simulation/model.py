@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from mfisph.case.particles import KIND_FLUID, Particles, build_particles, solid_cells, solid_layers
+from mfisph.case.particles import KIND_DUMMY, KIND_FLUID, Particles, build_particles, solid_cells, solid_layers
 from mfisph.defaults import Numerics
 from mfisph.physics.kernels import KERNELS, kernel_w
 from mfisph.physics.neighbours import find_neighbours
@@ -229,7 +229,7 @@ class Model:
         self.timers["ppe_assembly"] += t1 - t0
         sol = self.ppe.solve(ps, system, surface, self.steps_done)
         self.surface.gauge(ps.p, ps)
-        self.floor.apply(ps.p, nb, surface)
+        self.floor.apply(ps.p, nb, surface, ps.kind != KIND_DUMMY)
         self.ppe.mirror_dummies(ps)
         self.timers["ppe_solve"] += time.perf_counter() - t1
         return sol
@@ -315,7 +315,7 @@ class Model:
         """Everything beyond the particle fields that a resumed run needs to repeat the
         uninterrupted one bitwise (arrays and ints; names as stored in checkpoints)."""
         state = {}
-        for term in (self.closure, self.surface, self.source, self.ppe, self.losses):
+        for term in (self.closure, self.surface, self.source, self.ppe, self.floor, self.losses):
             state.update(term.state_dict())
         state["wall_corrections"] = self.guard.corrections
         state["steps_done"] = self.steps_done
@@ -323,7 +323,7 @@ class Model:
 
     def load_state(self, state):
         """Restore :meth:`state_dict` (after the particle fields have been restored)."""
-        for term in (self.closure, self.surface, self.source, self.ppe):
+        for term in (self.closure, self.surface, self.source, self.ppe, self.floor):
             term.load_state(state)
         self.losses.load_state(state, self.particles)
         self.guard.corrections = int(state["wall_corrections"])

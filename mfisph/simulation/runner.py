@@ -249,6 +249,8 @@ def _run_figures(model, steps: int, wall: float, timers: dict) -> dict:
                 ppe_iterations_total=model.solver.total_iterations,
                 ppe_rebuilds=model.solver.rebuilds,
                 n_wall_corrections=model.wall_corrections,
+                n_deep_clamped=model.floor.deep_clamped,
+                n_deep_clamp_steps=model.floor.deep_clamp_steps,
                 **model.losses.attrs(),
                 particle_steps_per_s=round(ps.nfluid * steps / max(wall, 1e-9), 1),
                 phase_times_s=json.dumps(timers))

@@ -73,6 +73,29 @@ def test_the_clamps_act_where_they_say():
     assert np.all(q[near] >= 0.0) and np.array_equal(q[~near], p[~near])
 
 
+def test_the_floor_counts_the_deep_particles_it_clamps():
+    """Only ``everywhere`` clamps a deep row, and it counts each one (the PPE's rows only:
+    a dummy's pressure is its wall parent's)."""
+    m = model()
+    ps = m.particles
+    nb, _ = m.locate("neighbours")
+    surface = ps.y >= ps.y[ps.kind == 0].max() - 1e-9
+    p = np.linspace(-1.0, 1.0, ps.n)
+    unknowns = ps.kind != KIND_DUMMY
+    from mfisph.physics.surfaces import near_surface
+
+    deep = (p < 0) & ~near_surface(*nb, surface) & unknowns
+    assert 0 < deep.sum() < (p < 0).sum()
+    for floor, expected in ((T.ClampEverywhere(), int(deep.sum())),
+                            (T.ClampNearSurface(), 0), (T.NoClamp(), 0)):
+        for _ in range(2):
+            floor.apply(p.copy(), nb, surface, unknowns)
+        assert (floor.deep_clamped, floor.deep_clamp_steps) == (2 * expected, 2 * (expected > 0))
+        again = type(floor)()
+        again.load_state(floor.state_dict())
+        assert again.state_dict() == floor.state_dict()
+
+
 def test_shifting_moves_particles_towards_uniform_spacing_and_its_density_follows():
     """Fickian shifting moves a disordered particle down the concentration gradient, and the
     continuity source's n_int moves with it (dr . grad n), so a shift alone asks for no
