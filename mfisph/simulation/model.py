@@ -22,7 +22,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from mfisph.case.particles import KIND_DUMMY, KIND_FLUID, Particles, build_particles, solid_cells, solid_layers
+from mfisph.case.particles import (
+    KIND_DUMMY,
+    KIND_FLUID,
+    Particles,
+    build_particles,
+    solid_cells,
+    solid_layers,
+)
 from mfisph.defaults import Numerics
 from mfisph.physics.kernels import KERNELS, kernel_w
 from mfisph.physics.neighbours import find_neighbours
