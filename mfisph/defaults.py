@@ -219,8 +219,15 @@ class Numerics:
         as IISPH-type solvers do: a negative pressure pulls particles together and seeds
         pairing noise), ``"near_surface"`` (on the free surface and within one support of
         it; deeper, the ambient pressure could carry a negative gauge pressure) or
-        ``"none"``. Default ``"everywhere"``: the two clamps gave the same dx = 0.01 ramp
-        (head at 3.4 s 1.427 / 1.426 m) with 102 / 200 wall corrections.
+        ``"none"``. Default ``"everywhere"``. Every output counts the deep rows it clamps
+        (``n_deep_clamped``, ``n_deep_clamp_steps``): in the lock exchange with SPS to 2.155 s,
+        27 / 42 / 236 of 431 / 567 / 1039 steps at dx = 0.02 / 0.01 / 0.005, in the light
+        fluid's top 7 cm. Over the whole pipeline ``"near_surface"`` moves no figure beyond the
+        spread of the output schedule (head speed -11.3 / -4.7 / -0.2 % against -5.9 / -4.5 /
+        -1.0 %, energy gain at dx = 0.005 0.33 against 0.29 %) but lets the wall guard fire
+        201 times at dx = 0.01 (10) and 342 times in the 20 s lock exchange (1); ``"none"``
+        gains 743 % of the released PE by 1.1 s at dx = 0.01: the band next to the surface
+        needs the floor (docs/results.md).
     wall_guard : bool
         Return a fluid particle that ended a step beyond a wall face to where it started
         the step, with zero velocity, and count it (``n_wall_corrections`` in the output).
