@@ -326,20 +326,19 @@ class PressureEquation:
 
 class _Floor:
     """Counts what a pressure floor clamps where the clamp is not part of the scheme: deep
-    particles (neither on the free surface nor within one support of it; fluid and wall
-    rows), whose negative gauge pressure is a solution the floor overrides. ``deep_clamped``
-    counts particle-steps, ``deep_clamp_steps`` the steps with at least one (output
-    attributes ``n_deep_clamped`` / ``n_deep_clamp_steps``)."""
+    rows (neither on the free surface nor within one support of it) among ``unknowns``, the
+    fluid and wall rows the PPE solves (a dummy only mirrors its wall parent), whose negative
+    gauge pressure is a solution the floor overrides. ``deep_clamped`` counts particle-steps,
+    ``deep_clamp_steps`` the steps with at least one (output attributes ``n_deep_clamped`` /
+    ``n_deep_clamp_steps``)."""
 
-    def __init__(self):
+    def __init__(self, unknowns):
+        self.unknowns = unknowns
         self.deep_clamped = 0
         self.deep_clamp_steps = 0
 
-    def _count(self, negative, nb, surface, unknowns):
-        deep = negative & ~near_surface(*nb, surface)
-        if unknowns is not None:
-            deep &= unknowns
-        k = int(deep.sum())
+    def _count(self, negative, nb, surface):
+        k = int(np.count_nonzero(negative & self.unknowns & ~near_surface(*nb, surface)))
         self.deep_clamped += k
         self.deep_clamp_steps += int(k > 0)
 
@@ -352,20 +351,19 @@ class _Floor:
 
 
 class ClampEverywhere(_Floor):
-    """P < 0 -> 0 everywhere (``pressure_floor = everywhere``); ``unknowns`` marks the rows
-    the PPE solved (the dummies only mirror them), which the deep count is taken over."""
+    """P < 0 -> 0 everywhere (``pressure_floor = everywhere``)."""
 
-    def apply(self, p, nb, surface, unknowns=None):
+    def apply(self, p, nb, surface):
         negative = p < 0.0
         if negative.any():
-            self._count(negative, nb, surface, unknowns)
+            self._count(negative, nb, surface)
             p[negative] = 0.0
 
 
 class ClampNearSurface(_Floor):
     """P < 0 -> 0 on and within one support of the free surface (never deep)."""
 
-    def apply(self, p, nb, surface, unknowns=None):
+    def apply(self, p, nb, surface):
         near = near_surface(*nb, surface)
         p[near & (p < 0.0)] = 0.0
 
@@ -373,7 +371,7 @@ class ClampNearSurface(_Floor):
 class NoClamp(_Floor):
     """The solved pressure as it is (``pressure_floor = none``)."""
 
-    def apply(self, p, nb, surface, unknowns=None):
+    def apply(self, p, nb, surface):
         pass
 
 

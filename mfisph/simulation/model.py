@@ -143,7 +143,7 @@ class Model:
                      else PinnedLevel()),
             source=make_source(num, n0, ps, density_timescale(num, h, scene.gravity)),
             ppe=PressureEquation(ps, solver),
-            floor=FLOORS[num.pressure_floor](),
+            floor=FLOORS[num.pressure_floor](ps.kind != KIND_DUMMY),
             gradient=PressureGradient(num.pressure_gradient),
             position=CentralUpdate() if num.position_update == "central" else ProjectedUpdate(),
             shifting=FickianShifting(num.shifting, h) if num.shifting > 0.0 else NoShifting(),
@@ -236,7 +236,7 @@ class Model:
         self.timers["ppe_assembly"] += t1 - t0
         sol = self.ppe.solve(ps, system, surface, self.steps_done)
         self.surface.gauge(ps.p, ps)
-        self.floor.apply(ps.p, nb, surface, ps.kind != KIND_DUMMY)
+        self.floor.apply(ps.p, nb, surface)
         self.ppe.mirror_dummies(ps)
         self.timers["ppe_solve"] += time.perf_counter() - t1
         return sol

@@ -59,14 +59,15 @@ def test_the_clamps_act_where_they_say():
     surface = np.zeros(ps.n, dtype=bool)
     surface[int(np.argmax(np.where(ps.kind == 0, ps.y, -np.inf)))] = True
     p = np.linspace(-1.0, 1.0, ps.n)
+    unknowns = ps.kind != KIND_DUMMY
     q = p.copy()
-    T.NoClamp().apply(q, nb, surface)
+    T.NoClamp(unknowns).apply(q, nb, surface)
     assert np.array_equal(q, p)
     q = p.copy()
-    T.ClampEverywhere().apply(q, nb, surface)
+    T.ClampEverywhere(unknowns).apply(q, nb, surface)
     assert q.min() == 0.0 and np.array_equal(q[p > 0], p[p > 0])
     q = p.copy()
-    T.ClampNearSurface().apply(q, nb, surface)
+    T.ClampNearSurface(unknowns).apply(q, nb, surface)
     from mfisph.physics.surfaces import near_surface
 
     near = near_surface(*nb, surface)
@@ -86,12 +87,12 @@ def test_the_floor_counts_the_deep_particles_it_clamps():
 
     deep = (p < 0) & ~near_surface(*nb, surface) & unknowns
     assert 0 < deep.sum() < (p < 0).sum()
-    for floor, expected in ((T.ClampEverywhere(), int(deep.sum())),
-                            (T.ClampNearSurface(), 0), (T.NoClamp(), 0)):
+    for floor, expected in ((T.ClampEverywhere(unknowns), int(deep.sum())),
+                            (T.ClampNearSurface(unknowns), 0), (T.NoClamp(unknowns), 0)):
         for _ in range(2):
-            floor.apply(p.copy(), nb, surface, unknowns)
+            floor.apply(p.copy(), nb, surface)
         assert (floor.deep_clamped, floor.deep_clamp_steps) == (2 * expected, 2 * (expected > 0))
-        again = type(floor)()
+        again = type(floor)(unknowns)
         again.load_state(floor.state_dict())
         assert again.state_dict() == floor.state_dict()
 
