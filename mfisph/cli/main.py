@@ -115,9 +115,25 @@ def cmd_run(args):
     print(f"wrote {res.path}: {res.n_fluid} fluid / {res.n_particles} particles, "
           f"{res.n_steps} steps in {res.wall_time_s:.1f} s "
           f"({res.particle_steps_per_s:.3g} particle-steps/s)", file=sys.stderr)
+    nets = _safety_nets(res)
+    if nets:
+        print(f"mfisph: safety nets fired: {nets}", file=sys.stderr)
     if args.summary:
         Path(args.summary).write_text(json.dumps(summary, indent=1))
     return 0
+
+
+def _safety_nets(res) -> str:
+    """What the run needed beyond the paper's scheme, in words ('' when nothing): the wall
+    guard's put-backs and the steps in which the pressure floor clamped a deep row."""
+    parts = []
+    if res.wall_corrections:
+        parts.append(f"the wall guard put back {res.wall_corrections} particle(s)")
+    if res.deep_clamp_steps:
+        parts.append(f"the pressure floor clamped a deep row in {res.deep_clamp_steps} of "
+                     f"{res.n_steps} steps")
+    return "; ".join(parts) + (" (n_wall_corrections, n_deep_clamp_steps in the output)"
+                               if parts else "")
 
 
 def _write_status(path, data):

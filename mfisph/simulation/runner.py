@@ -41,6 +41,8 @@ class RunResult:
     frames: int
     timers: dict
     resumed_from_step: int = 0
+    wall_corrections: int = 0
+    deep_clamp_steps: int = 0
 
     @property
     def particle_steps_per_s(self) -> float:
@@ -223,7 +225,8 @@ def run(scene, out, *, progress=None, checkpoint_every=5.0, resume=True,
     writer.finish(**_run_figures(model, sim.step, wall, timers))
     if ckpt_file.exists():
         ckpt_file.unlink()
-    return RunResult(out, sim.step, wall, ps.n, ps.nfluid, writer.frame, timers, resumed)
+    return RunResult(out, sim.step, wall, ps.n, ps.nfluid, writer.frame, timers, resumed,
+                     model.wall_corrections, model.floor.deep_clamp_steps)
 
 
 def _check_writable(out: Path, overwrite: bool):

@@ -24,10 +24,17 @@ def _run(out, *extra, env=None, check=True):
                           check=check, timeout=600)
 
 
+COUNTS = ("n_wall_corrections", "n_deep_clamped", "n_deep_clamp_steps")
+
+
 def _arrays(path):
+    """The trajectory's fields and the safety nets' counters (which a resumed run must
+    carry through its checkpoint)."""
     with netCDF4.Dataset(path) as ds:
-        return {v: ds[v][:].filled(np.nan) if hasattr(ds[v][:], "filled") else ds[v][:]
-                for v in ("time", "x", "y", "u", "v", "p", "rho", "flags")}
+        out = {v: ds[v][:].filled(np.nan) if hasattr(ds[v][:], "filled") else ds[v][:]
+               for v in ("time", "x", "y", "u", "v", "p", "rho", "flags")}
+        out |= {c: np.array(getattr(ds, c)) for c in COUNTS}
+        return out
 
 
 def _same(a, b):
@@ -65,6 +72,20 @@ def test_resume_after_sigkill_is_bitwise_identical(reference, tmp_path):
     assert out.exists() and not ckpt.exists()
     _same(reference, _arrays(out))
     assert "wrote" in res.stderr
+
+
+def test_the_run_reports_its_safety_nets_as_the_output_counts_them(tmp_path):
+    out = tmp_path / "nets.nc"
+    res = _run(out)
+    with netCDF4.Dataset(out) as ds:
+        guard, deep, steps = int(ds.n_wall_corrections), int(ds.n_deep_clamp_steps), int(ds.n_steps)
+    assert guard + deep > 0, "this short run is expected to need a net (else pick another)"
+    line = [ln for ln in res.stderr.splitlines() if "safety nets" in ln]
+    assert len(line) == 1
+    if guard:
+        assert f"put back {guard} particle" in line[0]
+    if deep:
+        assert f"deep row in {deep} of {steps} steps" in line[0]
 
 
 def test_same_result_with_one_and_two_threads(reference, tmp_path):
