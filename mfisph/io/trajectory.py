@@ -65,6 +65,15 @@ def _clean_attr(v):
     return v
 
 
+COUNTERS = {
+    "wall_corrections": "fluid particles the wall guard has put back so far (cumulative)",
+    "deep_clamp_steps": "steps so far in which the pressure floor clamped a deep row "
+                        "(cumulative; deep: not within one support of the free surface)",
+}
+"""The safety nets' running counts, one value per frame (their totals are also the file's
+``n_wall_corrections`` and ``n_deep_clamp_steps`` attributes)."""
+
+
 class TrajectoryWriter:
     """Append frames of a run to ``<path>.partial``; :meth:`finish` renames it to ``path``.
 
@@ -168,6 +177,10 @@ class TrajectoryWriter:
         fg.flag_masks = np.array([1, 2, 4], dtype=np.int8)
         fg.flag_meanings = FLAG_MEANINGS
         fg.coordinates = "time particle x y"
+        for name, long in COUNTERS.items():
+            var = ds.createVariable(name, "i4", ("time",))
+            var.long_name = long
+            var.units = "1"
 
     def _set_global_attrs(self, attrs):
         ds = self.ds
@@ -217,6 +230,8 @@ class TrajectoryWriter:
             if diag.lost is not None:
                 flags |= (diag.lost.astype(np.int8) << 2)
         ds["flags"][k, :] = flags
+        for name in COUNTERS:
+            ds[name][k] = getattr(diag, name, 0) if diag is not None else 0
         self.frame += 1
         ds.sync()
 

@@ -75,13 +75,16 @@ class StepInfo:
 
 @dataclass
 class Diagnostics:
-    """Per-particle fields of the latest step that the output may want (fluid particles)."""
+    """Per-particle fields of the latest step that the output may want (fluid particles), and
+    the safety nets' running counts."""
 
     nu_t: np.ndarray | None = None
     density: np.ndarray | None = None
     surface: np.ndarray | None = None
     interface: np.ndarray | None = None
     lost: np.ndarray | None = None
+    wall_corrections: int = 0
+    deep_clamp_steps: int = 0
 
 
 def rest_number_density(h_over_dx: float, dx: float, code: int) -> float:
@@ -268,6 +271,8 @@ class Model:
         diag.density = ps.rho0[:nf] * n_star[:nf] / self.n0
         diag.interface = self.interfaces.flags(mixed[:nf], ps.rho0[:nf])
         diag.surface = surface[:nf]
+        diag.wall_corrections = self.guard.corrections
+        diag.deep_clamp_steps = self.floor.deep_clamp_steps
 
     # -- time step, checks, checkpoints ---------------------------------------------------
 

@@ -32,7 +32,8 @@ def _arrays(path):
     carry through its checkpoint)."""
     with netCDF4.Dataset(path) as ds:
         out = {v: ds[v][:].filled(np.nan) if hasattr(ds[v][:], "filled") else ds[v][:]
-               for v in ("time", "x", "y", "u", "v", "p", "rho", "flags")}
+               for v in ("time", "x", "y", "u", "v", "p", "rho", "flags",
+                         "wall_corrections", "deep_clamp_steps")}
         out |= {c: np.array(getattr(ds, c)) for c in COUNTS}
         return out
 
@@ -79,6 +80,10 @@ def test_the_run_reports_its_safety_nets_as_the_output_counts_them(tmp_path):
     res = _run(out)
     with netCDF4.Dataset(out) as ds:
         guard, deep, steps = int(ds.n_wall_corrections), int(ds.n_deep_clamp_steps), int(ds.n_steps)
+        # the per-frame running counts start at 0, never fall, and end at the totals
+        for name, total in (("wall_corrections", guard), ("deep_clamp_steps", deep)):
+            series = ds[name][:]
+            assert series[0] == 0 and np.all(np.diff(series) >= 0) and series[-1] == total
     assert guard + deep > 0, "this short run is expected to need a net (else pick another)"
     line = [ln for ln in res.stderr.splitlines() if "safety nets" in ln]
     assert len(line) == 1
