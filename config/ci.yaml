@@ -33,7 +33,7 @@ stress:
   heavy_density: [1300, 3000]
   jitter: [0.2]
 spread:
-  scene: lock_exchange
+  scenes: [lock_exchange, lock_exchange_lid]
   dx: [0.04]
   t_end: 0.8
   output_interval: [0.05, 0.08]

@@ -51,10 +51,11 @@ validate:
   t_end: 1.2
   heavy_density: [1050, 1100, 1300, 1600, 2000, 3000]
   scenes: [lock_exchange, lock_exchange_long_lock, lock_exchange_lid, lock_exchange_long_lock_lid]
-# `snakemake -j2 spread`: the lock exchange with SPS at each dx, once per output interval (only
-# the steps that land on output times move), to read how much one run's head speed means
+# `snakemake -j2 spread`: the lock exchange with SPS (free surface and lid) at each dx, once per
+# output interval (only the steps that land on output times move), to read how much one run's
+# head speed means
 spread:
-  scene: lock_exchange
+  scenes: [lock_exchange, lock_exchange_lid]
   dx: [0.02, 0.01, 0.005]
   t_end: 1.1
   output_interval: [0.04, 0.05, 0.0625, 0.08, 0.1]

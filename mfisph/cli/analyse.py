@@ -86,10 +86,10 @@ def _spread(args):
     from mfisph.studies import spread
 
     rows = spread.summarise(args.runs, args.table, args.plot)
-    for dx, (med, lo, hi) in spread.spread_by_dx(rows).items():
-        n = sum(r["dx"] == dx for r in rows)
-        print(f"dx {dx:g}: head speed against theory median {100 * med:+.1f} % over {n} output "
-              f"intervals, from {100 * lo:+.1f} to {100 * hi:+.1f} %")
+    for (scene, dx), (med, lo, hi) in spread.spread_by_case(rows).items():
+        n = sum(r["scene"] == scene and r["dx"] == dx for r in rows)
+        print(f"{scene} dx {dx:g}: head speed against theory median {100 * med:+.1f} % over {n} "
+              f"output intervals, from {100 * lo:+.1f} to {100 * hi:+.1f} %")
     return 0
 
 

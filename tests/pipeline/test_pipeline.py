@@ -96,9 +96,9 @@ def test_validation_table_against_two_layer_theory(pipeline):
 
 
 def test_spread_table_moves_only_the_output_times(pipeline):
-    """One row per output interval of the CI config, each run the same release with its own
-    interval (the file's attribute); each row's error is recomputed from its trajectory, and
-    the resolution's median and range are those of its rows; the plot is drawn."""
+    """One row per scene and output interval of the CI config, each run the same release with
+    its own interval (the file's attribute); each row's error is recomputed from its
+    trajectory, and each scene's median and range are those of its rows; the plot is drawn."""
     import csv
 
     from mfisph.analysis.measures import head_speed, theory_head_speed
@@ -106,17 +106,21 @@ def test_spread_table_moves_only_the_output_times(pipeline):
 
     with open(pipeline / "spread" / "head_speed_spread.csv") as fh:
         rows = list(csv.DictReader(fh))
-    assert sorted(float(r["output_interval_s"]) for r in rows) == [0.05, 0.08]
-    errors = []
+    assert sorted((r["scene"], float(r["output_interval_s"])) for r in rows) == [
+        ("lock_exchange", 0.05), ("lock_exchange", 0.08),
+        ("lock_exchange_lid", 0.05), ("lock_exchange_lid", 0.08)]
+    errors = {}
     for r in rows:
         with open_trajectory(r["run"]) as ds:
             assert float(ds.attrs["output_interval"]) == float(r["output_interval_s"])
+            assert ds.attrs["scene"] == r["scene"]
             err = head_speed(ds) / theory_head_speed(ds) - 1.0
         assert float(r["error"]) == pytest.approx(err, abs=1e-12)
-        errors.append(err)
+        errors.setdefault(r["scene"], []).append(err)
     for r in rows:
-        assert float(r["median_error_at_dx"]) == pytest.approx(np.median(errors), abs=1e-12)
-        assert float(r["spread_at_dx"]) == pytest.approx(max(errors) - min(errors), abs=1e-12)
+        mine = errors[r["scene"]]
+        assert float(r["median_error_at_dx"]) == pytest.approx(np.median(mine), abs=1e-12)
+        assert float(r["spread_at_dx"]) == pytest.approx(max(mine) - min(mine), abs=1e-12)
     assert (pipeline / "spread" / "head_speed_spread.png").stat().st_size > 5000
 
 

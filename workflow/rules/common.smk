@@ -98,8 +98,9 @@ VAL_CASES = {f"{scene}_rho{rho:g}": (scene, rho)
 
 # -- one run's head-speed spread: the same release with only its output times moved
 SPR = config.get("spread", {})
-SPR_CASES = {f"{SPR.get('scene', 'lock_exchange')}_dx{dx:g}_out{iv:g}": (dx, iv)
-             for dx in SPR.get("dx", []) for iv in SPR.get("output_interval", [])}
+SPR_CASES = {f"{scene}_dx{dx:g}_out{iv:g}": (scene, dx, iv)
+             for scene in SPR.get("scenes", []) for dx in SPR.get("dx", [])
+             for iv in SPR.get("output_interval", [])}
 
 # -- the gallery of standard scenes (config `gallery:` scene -> resolutions)
 GAL = config.get("gallery", {})

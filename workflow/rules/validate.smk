@@ -37,21 +37,22 @@ rule validate:
         "mfisph validate {input} --table {output.table} --plot {output.plot} > {log} 2>&1"
 
 
-# How much one run's head speed means (`snakemake -j2 spread`): the lock exchange with SPS at
-# each resolution of config `spread:`, once per output interval; only the steps that land on
-# output times differ between the runs of one resolution (mfisph/studies/spread.py).
+# How much one run's head speed means (`snakemake -j2 spread`): each scene of config `spread:`
+# (the lock exchange, free surface and lid) with SPS at each resolution, once per output
+# interval; only the steps that land on output times differ between the runs of one scene and
+# resolution (mfisph/studies/spread.py).
 rule spread_run:
     conda:
         "../envs/mfisph.yaml"
     input:
-        scene=f"config/scenes/{SPR.get('scene', 'lock_exchange')}.yaml",
+        scene=lambda w: f"config/scenes/{SPR_CASES[w.case][0]}.yaml",
     output:
         f"{RES}/spread/{{case}}.nc",
     log:
         f"{RES}/logs/spread/{{case}}.log",
     params:
-        dx=lambda w: SPR_CASES[w.case][0],
-        interval=lambda w: SPR_CASES[w.case][1],
+        dx=lambda w: SPR_CASES[w.case][1],
+        interval=lambda w: SPR_CASES[w.case][2],
         t_end=SPR.get("t_end", 1.1),
     threads: 1
     shell:

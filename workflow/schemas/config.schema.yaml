@@ -58,7 +58,7 @@ properties:
     type: object
     additionalProperties: false
     properties:
-      scene: {type: string, pattern: "^[A-Za-z0-9_.-]+$"}
+      scenes: {type: array, minItems: 1, items: {type: string, pattern: "^[A-Za-z0-9_.-]+$"}}
       dx: {type: array, items: {type: number, exclusiveMinimum: 0}}
       t_end: {type: number, exclusiveMinimum: 0}
       output_interval: {type: array, minItems: 2, items: {type: number, exclusiveMinimum: 0}}
