@@ -211,7 +211,7 @@ def run(scene, out, *, progress=None, checkpoint_every=5.0, resume=True,
     except (Divergence, KeyboardInterrupt) as exc:
         bar.close()
         writer.set_attrs(n_steps=sim.step, failure=str(exc) or type(exc).__name__,
-                         **model.losses.attrs())
+                         **_net_counts(model), **model.losses.attrs())
         writer.close()
         if isinstance(exc, KeyboardInterrupt):
             raise
@@ -241,6 +241,13 @@ def _check_writable(out: Path, overwrite: bool):
         raise PermissionError(f"cannot write to {out.parent}")
 
 
+def _net_counts(model) -> dict:
+    """The safety nets' totals so far, as output attributes (a finished or a failed run)."""
+    return dict(n_wall_corrections=model.wall_corrections,
+                n_deep_clamped=model.floor.deep_clamped,
+                n_deep_clamp_steps=model.floor.deep_clamp_steps)
+
+
 def _run_figures(model, steps: int, wall: float, timers: dict) -> dict:
     """The attributes a finished trajectory records about its run."""
     import resource
@@ -251,9 +258,7 @@ def _run_figures(model, steps: int, wall: float, timers: dict) -> dict:
                 peak_memory_mb=round(peak_mb, 1),
                 ppe_iterations_total=model.solver.total_iterations,
                 ppe_rebuilds=model.solver.rebuilds,
-                n_wall_corrections=model.wall_corrections,
-                n_deep_clamped=model.floor.deep_clamped,
-                n_deep_clamp_steps=model.floor.deep_clamp_steps,
+                **_net_counts(model),
                 **model.losses.attrs(),
                 particle_steps_per_s=round(ps.nfluid * steps / max(wall, 1e-9), 1),
                 phase_times_s=json.dumps(timers))

@@ -151,6 +151,8 @@ def test_allow_divergence_records_the_outcome_and_exits_0(tmp_path):
     rec = json.loads(status.read_text())
     assert rec["outcome"] == "diverged" and "max_speed" in rec["message"]
     assert not out.exists() and partial_path(out).exists()
+    with netCDF4.Dataset(partial_path(out)) as ds:  # the failed run's nets are counted too
+        assert all(int(getattr(ds, c)) >= 0 for c in COUNTS)
     res = subprocess.run([sys.executable, "-m", "mfisph.cli", "run", SCENE, "--dx", "0.05",
                           "--t-end", "0.3", "--set", "max_speed=1e-6", "--out", str(out),
                           "--progress", "off", "--no-resume"],
