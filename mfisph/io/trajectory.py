@@ -100,6 +100,7 @@ class TrajectoryWriter:
         if resume_frames is not None and self.tmp.exists():
             self.ds = netCDF4.Dataset(self.tmp, "a")
             self.frame = int(resume_frames)
+            self._define_counters()
             return
         self.tmp.parent.mkdir(parents=True, exist_ok=True)
         if self.tmp.exists():
@@ -177,10 +178,16 @@ class TrajectoryWriter:
         fg.flag_masks = np.array([1, 2, 4], dtype=np.int8)
         fg.flag_meanings = FLAG_MEANINGS
         fg.coordinates = "time particle x y"
+        self._define_counters()
+
+    def _define_counters(self):
+        """The safety nets' running counts on ``time`` (also on resuming a ``.partial`` written
+        before they existed: its earlier frames then hold the fill value)."""
         for name, long in COUNTERS.items():
-            var = ds.createVariable(name, "i4", ("time",))
-            var.long_name = long
-            var.units = "1"
+            if name not in self.ds.variables:
+                var = self.ds.createVariable(name, "i4", ("time",))
+                var.long_name = long
+                var.units = "1"
 
     def _set_global_attrs(self, attrs):
         ds = self.ds
