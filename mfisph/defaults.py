@@ -208,7 +208,17 @@ class Numerics:
         0.005 where ``"rest"`` gives 0.00 / 0.00 / 0.84 % (as under ``h_over_dx``). The
         wall guard fires more often with it (dam break at dx = 0.01: 454 corrections
         against 130; the lock exchange at dx = 0.005 to 2.155 s: 14 and 38 in the two runs
-        of ``h_over_dx``). Inactive with the ``"density"`` source.
+        of ``h_over_dx``). ``"summed"``: held at n0 as with ``"rest"``, but the wall rows'
+        density term reads their summed number density, compression only (max(n*, n0)), so it
+        pushes back a fluid row that settles onto the wall. With ``"rest"`` the bed rows sink
+        towards the wall rows (still tank at dx = 0.01: mean bed-row height 0.0037 m at 2 s
+        instead of 0.005) and the tank at rest loses potential energy, 5.5 % of what the lock
+        exchange releases at dx = 0.01, a sink the energy check does not see; with ``"summed"``
+        the bed row holds (0.00475 m), the resting tank keeps its energy within 0.3 %, the wall
+        guard fires 1 / 2 / 2 times in the lock exchange at dx = 0.02 / 0.01 / 0.005 (1 / 10 /
+        23), and the energy gain the sink hid shows: 1.40 / 2.96 / 3.13 % of the released PE
+        (front -5.1 / -6.9 / -0.4 %). Not the default until the rest of the pipeline is measured
+        with it (docs/results.md). Inactive with the ``"density"`` source.
     compression_only : bool
         Keep only the compressive part of the density error, max(n* - n0, 0), in the PPE
         source (as IISPH does). An expanded particle then asks for no suction, which matters
@@ -315,7 +325,7 @@ CHOICES = {
     "pressure_gradient": ("local_symmetric", "volume_symmetric", "difference"),
     "pressure_floor": ("everywhere", "near_surface", "none"),
     "wall_surface": ("fill", "dry"),
-    "wall_density": ("integrated", "rest"),
+    "wall_density": ("integrated", "rest", "summed"),
 }
 
 NU_WATER = 1.0e-6

@@ -24,7 +24,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from mfisph.case.particles import KIND_DUMMY, KIND_FLUID
+from mfisph.case.particles import KIND_DUMMY, KIND_FLUID, KIND_WALL
 from mfisph.physics.operators import (
     fluid_solid_density,
     highest_fluid_neighbour,
@@ -158,12 +158,16 @@ class ContinuitySource:
     tau). ``held`` marks the particles whose n_int stays n0: the dummies always, and with
     ``wall_density = rest`` the wall particles too (they never move, so their volume never
     changes and their rows carry the divergence term only); otherwise a wall particle
-    integrates the fluid's divergence like a fluid one.
+    integrates the fluid's divergence like a fluid one. ``summed`` (``wall_density = summed``)
+    marks the wall rows whose density term reads their summed number density instead,
+    compression only, max(n*, n0): a wall particle never moves, so its sum changes only as the
+    fluid closes in, and the term pushes back a fluid row that settles onto the wall.
     """
 
     def __init__(self, n0: float, held: np.ndarray, relaxation: float, reinit: float,
-                 tau: float = 0.0, pull_moved: bool = False):
+                 tau: float = 0.0, pull_moved: bool = False, summed=None):
         self.n0 = n0
+        self.summed = summed
         self.relaxation = relaxation
         self.reinit = reinit
         self.tau = tau
@@ -174,8 +178,12 @@ class ContinuitySource:
 
     def rhs(self, ps, nb, geom, n_star, dt):
         div = _fluid_divergence(ps, nb, geom)
-        return (self.relaxation * (self.n0 - self.n_int) / (self.n0 * dt * max(dt, self.tau))
-                + self.n_int * div / (self.n0 * dt))
+        n = self.n_int
+        if self.summed is not None:
+            n = n.copy()
+            n[self.summed] = np.maximum(n_star[self.summed], self.n0)
+        return (self.relaxation * (self.n0 - n) / (self.n0 * dt * max(dt, self.tau))
+                + n * div / (self.n0 * dt))
 
     def advance(self, ps, nb, geom, n_star, surface, dt):
         """Integrate n_int over the step with the corrected velocity."""
@@ -269,9 +277,11 @@ def density_timescale(num, h: float, gravity) -> float:
 def make_source(num, n0: float, ps, tau: float = 0.0):
     """The PPE source term; ``tau`` from :func:`density_timescale` (0: the step)."""
     if num.ppe_source == "continuity":
-        held = (ps.kind != KIND_FLUID) if num.wall_density == "rest" else (ps.kind == KIND_DUMMY)
+        integrated = num.wall_density == "integrated"
+        held = (ps.kind == KIND_DUMMY) if integrated else (ps.kind != KIND_FLUID)
+        summed = (ps.kind == KIND_WALL) if num.wall_density == "summed" else None
         return ContinuitySource(n0, held, num.density_relaxation, num.density_reinit, tau,
-                                pull_moved=num.density_reinit_target == "moved")
+                                pull_moved=num.density_reinit_target == "moved", summed=summed)
     return DensitySource(n0, num.density_relaxation, num.compression_only, tau)
 
 

@@ -118,3 +118,30 @@ def test_closed_box_layers_stay_hydrostatic_up_to_a_constant(tmp_path):
         assert np.abs(diff[inner] - np.median(diff[inner])).mean() < 0.03 * bed
     speed = np.hypot(ds["u"].values[-1][m], ds["v"].values[-1][m])
     assert np.median(speed) < 0.01 * np.sqrt(G * depth)
+
+
+@pytest.mark.parametrize("wall_density", [
+    "summed",
+    pytest.param("rest", marks=pytest.mark.xfail(strict=True, reason=(
+        "the default's bed row settles towards the wall rows: -0.35 J/m by 1 s at dx = 0.01"))),
+])
+def test_water_at_rest_keeps_its_potential_energy(wall_density, tmp_path):
+    """Water at rest keeps its potential energy (exact answer: no change). With the walls'
+    number density held at n0 (``rest``, the default) the bed row settles towards the wall
+    rows and the column loses potential energy -- a sink the lock exchange's energy check
+    cannot tell from the flow; reading the wall rows' summed density (``summed``) holds it.
+    Measured at dx = 0.01 to 1 s: rest -0.35 J/m (the bed row 0.9 mm down), summed -0.003 J/m.
+    The bound: the whole column 0.1 mm (1 % of dx) lower, 0.098 J/m here."""
+    import dataclasses
+
+    from mfisph.analysis.measures import energy_budget
+
+    scene = load_scene(SCENES / "still_tank.yaml")
+    scene = dataclasses.replace(scene, numerics=scene.numerics.replace(wall_density=wall_density))
+    out = tmp_path / "still.nc"
+    run(scene, out, progress=False)
+    ds = open_trajectory(out)
+    _, ep, _ = energy_budget(ds)
+    m = ds["kind"].values == 0
+    mass = 1000.0 * float(ds.attrs["dx"]) ** 2 * m.sum()
+    assert abs(float(ep.min())) < mass * G * 1e-4, f"PE change {float(ep.min()):.3f} J/m"
