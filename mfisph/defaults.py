@@ -217,8 +217,11 @@ class Numerics:
         the bed row holds (0.00475 m), the resting tank keeps its energy within 0.3 %, the wall
         guard fires 1 / 2 / 2 times in the lock exchange at dx = 0.02 / 0.01 / 0.005 (1 / 10 /
         23), and the energy gain the sink hid shows: 1.40 / 2.96 / 3.13 % of the released PE
-        (front -5.1 / -6.9 / -0.4 %). Not the default until the rest of the pipeline is measured
-        with it (docs/results.md). Inactive with the ``"density"`` source.
+        (front -5.1 / -6.9 / -0.4 %). Through the pipeline it also halves the ramp's and the
+        dam break's wall-guard events, but 10 of the 18 stress runs then fail the 1 % energy
+        check and the three layers at rest are 12.1 / 5.0 % off hydrostatic at dx = 0.02 / 0.01
+        (2.9 / 0.9 %): not the default (docs/results.md). Inactive with the ``"density"``
+        source.
     compression_only : bool
         Keep only the compressive part of the density error, max(n* - n0, 0), in the PPE
         source (as IISPH does). An expanded particle then asks for no suction, which matters
