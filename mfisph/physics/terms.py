@@ -156,10 +156,10 @@ class ContinuitySource:
     moved the particles to, summed when the next step starts (:meth:`start_of_step`). With
     ``tau`` > 0 (``density_timescale = body_force``) the density term's dt^2 is dt max(dt,
     tau). ``held`` marks the particles whose n_int stays n0: the dummies always, and with
-    ``wall_density = rest`` the wall particles too (they never move, so their volume never
-    changes and their rows carry the divergence term only); otherwise a wall particle
-    integrates the fluid's divergence like a fluid one. ``summed`` (``wall_density = summed``)
-    marks the wall rows whose density term reads their summed number density instead,
+    ``wall_density = rest`` or ``summed`` the wall particles too (they never move, so their
+    volume never changes and their rows carry the divergence term only); otherwise a wall
+    particle integrates the fluid's divergence like a fluid one. ``summed`` (``wall_density =
+    summed``) marks the wall rows whose density term reads their summed number density instead,
     compression only, max(n*, n0): a wall particle never moves, so its sum changes only as the
     fluid closes in, and the term pushes back a fluid row that settles onto the wall.
     """
