@@ -120,6 +120,24 @@ class Numerics:
     wall_layers : int
         Layers of solid particles (1 wall + dummies); 0 means ceil(2h/dx), enough to give
         every near-wall fluid particle a full kernel support. Default 0.
+    projection : str
+        The pressure step. ``"compact"``: the eq-12 Laplacian (:mod:`mfisph.ppe.pressure`),
+        its pressure floor and ``pressure_gradient``, dummies mirroring their wall.
+        ``"exact"``: the product of the source's SPH divergence and the gradient the
+        correction applies (volume-symmetric; renormalised on free-surface particles), so the
+        corrected velocity meets the source to round-off, with the walls' pressure
+        extrapolated from the fluid with its hydrostatic part (Adami et al. 2012) instead of
+        being unknowns; no floor (:mod:`mfisph.ppe.projection`; ``pressure_gradient``,
+        ``pressure_floor``, ``wall_density`` and the ``ppe_*`` solver settings do not act).
+        Default ``"compact"``. Measured with ``"exact"`` (the other defaults): the still tank
+        holds (dx = 0.02: peak speed 0.001 / 0.002 m/s at 1 / 2 s against 0.139 / 0.07 with
+        ``"compact"``; the mean particle height stays 0.10000 m where the compact step settles
+        by 0.9 mm; dx = 0.01 to 5 s: median 0.003-0.006, peak 0.015-0.040 m/s, against 0.013 /
+        0.07-0.14), and the lock exchange (SPS, to 2.155 s) gains 0.11 / 0.01 % of the released
+        PE at dx = 0.02 / 0.01 with no pressure floor, but its front runs -13.7 / -14.0 %
+        off the two-layer theory (compact: -5.9 / -4.5 %) and the wall guard fires 19 / 58
+        times (1 / 10). Its sparse products and SuperLU solve make a step several times
+        slower than the compact PPE's, so it is for measurements at dx >= 0.01.
     pressure_gradient : str
         ``"volume_symmetric"``: (1/rho_a) sum V_b (P_a + P_b) grad W (Colagrossi & Landrini
         2003; equals eq 11 for one fluid but has no spurious force at a density jump);
@@ -278,6 +296,7 @@ class Numerics:
     ppe_amg_theta: float = 0.1
     ppe_rebuild_every: int = 20
     wall_layers: int = 0
+    projection: str = "compact"
     pressure_gradient: str = "local_symmetric"
     density_reinit: float = 0.02
     density_reinit_target: str = "moved"
@@ -313,7 +332,11 @@ class Numerics:
             off.update({"density_reinit", "density_reinit_target", "wall_density"})
         if self.density_reinit == 0.0:
             off.add("density_reinit_target")
-        if self.ppe_solver != "amg":
+        if self.projection == "exact":
+            off.update({"ppe_solver", "ppe_rtol", "ppe_maxiter", "ppe_amg_theta",
+                        "ppe_rebuild_every", "pressure_gradient", "pressure_floor",
+                        "wall_density"})
+        elif self.ppe_solver != "amg":
             off.update({"ppe_rebuild_every", "ppe_rtol", "ppe_maxiter", "ppe_amg_theta"})
         return off
 
@@ -325,6 +348,7 @@ CHOICES = {
     "density_reinit_target": ("predicted", "moved"),
     "density_timescale": ("step", "body_force"),
     "position_update": ("central", "projected"),
+    "projection": ("compact", "exact"),
     "pressure_gradient": ("local_symmetric", "volume_symmetric", "difference"),
     "pressure_floor": ("everywhere", "near_surface", "none"),
     "wall_surface": ("fill", "dry"),

@@ -8,9 +8,11 @@ carries state from step to step owns it and exposes it through ``state_dict()`` 
 
     FreeSurface / PinnedLevel           which particles hold P = 0 (paper 4.2)
     ContinuitySource / DensitySource    the right-hand side of the PPE (eq 7)
-    PressureEquation                    assemble and solve the unified PPE (eq 7, 12, 4.1)
-    ClampEverywhere / ClampNearSurface / NoClamp   the pressure floor
-    PressureGradient                    -grad P / rho of the correction (eq 8, 11)
+    CompactProjection / ExactProjection the pressure step: P from the PPE and -grad P / rho
+      PressureEquation                  assemble and solve the compact PPE (eq 7, 12, 4.1)
+      ClampEverywhere / ClampNearSurface / NoClamp   its pressure floor
+      PressureGradient                  -grad P / rho of the correction (eq 8, 11)
+      (ExactProjection: :mod:`mfisph.ppe.projection`, ``projection = exact``)
     CentralUpdate / ProjectedUpdate     the position update (eq 9)
     FickianShifting / NoShifting        particle shifting (Lind et al. 2012)
     WallGuard / NoWallGuard             the safety net against wall penetration
@@ -20,6 +22,7 @@ carries state from step to step owns it and exposes it through ``state_dict()`` 
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 from numba import njit, prange
@@ -35,6 +38,7 @@ from mfisph.physics.operators import (
 )
 from mfisph.physics.surfaces import interface_flags, near_surface
 from mfisph.ppe.pressure import PressureSolver, assemble
+from mfisph.ppe.projection import ExactSolver
 
 # -- free surface (paper 4.2) -------------------------------------------------------------
 
@@ -401,6 +405,79 @@ class PressureGradient:
     def acceleration(self, ps, nb, geom):
         return pressure_acceleration(*nb, *geom[:2], geom[3], ps.vol, ps.rho, ps.p,
                                      ps.nfluid, self.symmetric, self.local_base)
+
+
+class CompactProjection:
+    """The pressure step with the compact PPE (``projection = compact``): assemble and solve
+    the eq-7 / eq-12 system, level it (the surface term's gauge), apply the floor, mirror the
+    dummies; the correction applies ``gradient``."""
+
+    def __init__(self, ppe: PressureEquation, floor, gradient: PressureGradient, gauge):
+        self.ppe = ppe
+        self.floor = floor
+        self.gradient = gradient
+        self.gauge = gauge
+
+    @property
+    def solver(self):
+        return self.ppe.solver
+
+    def pressure(self, ps, nb, geom, surface, source, step, timers):
+        t0 = time.perf_counter()
+        system = self.ppe.assemble(ps, nb, geom, surface, source)
+        t1 = time.perf_counter()
+        timers["ppe_assembly"] += t1 - t0
+        sol = self.ppe.solve(ps, system, surface, step)
+        self.gauge(ps.p, ps)
+        self.floor.apply(ps.p, nb, surface)
+        self.ppe.mirror_dummies(ps)
+        timers["ppe_solve"] += time.perf_counter() - t1
+        return sol
+
+    def acceleration(self, ps, nb, geom):
+        return self.gradient.acceleration(ps, nb, geom)
+
+    def state_dict(self) -> dict:
+        return {**self.ppe.state_dict(), **self.floor.state_dict()}
+
+    def load_state(self, state):
+        self.ppe.load_state(state)
+        self.floor.load_state(state)
+
+
+class ExactProjection:
+    """The pressure step with the exact projection (``projection = exact``,
+    :class:`mfisph.ppe.projection.ExactSolver`): no floor (``floor`` counts nothing), the
+    walls' pressure extrapolated, the gradient the one the solve inverted."""
+
+    def __init__(self, ps, gravity):
+        self.exact = ExactSolver(gravity)
+        self.floor = NoClamp(ps.kind == KIND_FLUID)
+
+    @property
+    def solver(self):
+        return self.exact
+
+    def pressure(self, ps, nb, geom, surface, source, step, timers):
+        t0 = time.perf_counter()
+        sol = self.exact.pressure(ps, nb, geom, surface, source)
+        timers["ppe_solve"] += time.perf_counter() - t0
+        return sol
+
+    def acceleration(self, ps, nb, geom):
+        return self.exact.acceleration(ps)
+
+    def state_dict(self) -> dict:
+        e = self.exact
+        return {"ppe_guess": e.guess if e.guess is not None else np.zeros(0),
+                "ppe_iterations": e.total_iterations, "ppe_rebuilds": 0,
+                **self.floor.state_dict()}
+
+    def load_state(self, state):
+        if state["ppe_guess"].size:
+            self.exact.guess = state["ppe_guess"].copy()
+        self.exact.total_iterations = int(state["ppe_iterations"])
+        self.floor.load_state(state)
 
 
 # -- moving the particles ------------------------------------------------------------------

@@ -3,7 +3,7 @@
     predict      u* = u + (g + visc + SPS) dt,  r* = r + u* dt          (eq 4-5, 13-15)
     locate       neighbour list and pair geometry at r*
     densities    n* at r*, wall densities, free surface                 (eq 10, 4.2)
-    pressure     solve the unified PPE at r*                            (eq 7, 12, 4.1)
+    pressure     solve the unified PPE at r* (compact, or the exact projection)  (eq 7, 12, 4.1)
     correct      u(t+dt) = u* - grad P / rho dt                         (eq 8, 11)
     move         r(t+dt) from the position update (eq 9), the source's density advanced,
                  shifting, the wall guard, lost particles held
@@ -42,6 +42,8 @@ from mfisph.physics.operators import (
 from mfisph.physics.terms import (
     FLOORS,
     CentralUpdate,
+    CompactProjection,
+    ExactProjection,
     FickianShifting,
     FreeSurface,
     InterfaceFlags,
@@ -111,9 +113,7 @@ class Model:
     closure: object  # SPS turbulence (eq 14-15) or none
     surface: object  # FreeSurface | PinnedLevel
     source: object  # ContinuitySource | DensitySource
-    ppe: PressureEquation
-    floor: object  # ClampEverywhere | ClampNearSurface | NoClamp
-    gradient: PressureGradient
+    projection: object  # CompactProjection (PPE, floor, gradient) | ExactProjection
     position: object  # CentralUpdate | ProjectedUpdate
     shifting: object  # FickianShifting | NoShifting
     guard: object  # WallGuard | NoWallGuard
@@ -137,17 +137,20 @@ class Model:
         solver = PressureSolver(num.ppe_solver, num.ppe_rtol, num.ppe_maxiter,
                                 num.ppe_rebuild_every, num.ppe_amg_theta)
         densities = [f.density for f in scene.fluids]
+        surface = (FreeSurface(num.free_surface_threshold, n0, num.wall_surface == "dry", dx,
+                               scene.gravity)
+                   if scene.free_surface
+                   else PinnedLevel())
         return cls(
             scene=scene, dx=dx, numerics=num, particles=ps, h=h, n0=n0,
             closure=make_closure(scene.turbulence_model, scene.cs, num.c_i, dx),
-            surface=(FreeSurface(num.free_surface_threshold, n0, num.wall_surface == "dry", dx,
-                                 scene.gravity)
-                     if scene.free_surface
-                     else PinnedLevel()),
+            surface=surface,
             source=make_source(num, n0, ps, density_timescale(num, h, scene.gravity)),
-            ppe=PressureEquation(ps, solver),
-            floor=FLOORS[num.pressure_floor](ps.kind != KIND_DUMMY),
-            gradient=PressureGradient(num.pressure_gradient),
+            projection=(ExactProjection(ps, scene.gravity) if num.projection == "exact"
+                        else CompactProjection(PressureEquation(ps, solver),
+                                               FLOORS[num.pressure_floor](ps.kind != KIND_DUMMY),
+                                               PressureGradient(num.pressure_gradient),
+                                               surface.gauge)),
             position=CentralUpdate() if num.position_update == "central" else ProjectedUpdate(),
             shifting=FickianShifting(num.shifting, h) if num.shifting > 0.0 else NoShifting(),
             guard=WallGuard(solid_cells(scene, dx)) if num.wall_guard else NoWallGuard(),
@@ -157,8 +160,18 @@ class Model:
                           [f.name for f in scene.fluids], dx))
 
     @property
-    def solver(self) -> PressureSolver:
-        return self.ppe.solver
+    def solver(self):
+        """The PPE's solver (its ``total_iterations``, ``rebuilds``)."""
+        return self.projection.solver
+
+    @property
+    def ppe(self) -> PressureEquation:
+        """The compact PPE (``projection = compact`` only)."""
+        return self.projection.ppe
+
+    @property
+    def floor(self):
+        return self.projection.floor
 
     @property
     def wall_corrections(self) -> int:
@@ -234,21 +247,15 @@ class Model:
         ps = self.particles
         t0 = time.perf_counter()
         source = self.surface.compatible(self.source.rhs(ps, nb, geom, n_star, dt), ps)
-        system = self.ppe.assemble(ps, nb, geom, surface, source)
-        t1 = time.perf_counter()
-        self.timers["ppe_assembly"] += t1 - t0
-        sol = self.ppe.solve(ps, system, surface, self.steps_done)
-        self.surface.gauge(ps.p, ps)
-        self.floor.apply(ps.p, nb, surface)
-        self.ppe.mirror_dummies(ps)
-        self.timers["ppe_solve"] += time.perf_counter() - t1
-        return sol
+        self.timers["ppe_assembly"] += time.perf_counter() - t0
+        return self.projection.pressure(ps, nb, geom, surface, source, self.steps_done,
+                                        self.timers)
 
     def correct(self, nb, geom, dt):
         """u(t+dt) = u* - (grad P / rho) dt at r* (eq 8, 11)."""
         ps = self.particles
         t0 = time.perf_counter()
-        pax, pay = self.gradient.acceleration(ps, nb, geom)
+        pax, pay = self.projection.acceleration(ps, nb, geom)
         ps.u[:ps.nfluid] += pax * dt
         ps.v[:ps.nfluid] += pay * dt
         self.timers["correction"] += time.perf_counter() - t0
@@ -327,7 +334,7 @@ class Model:
         """Everything beyond the particle fields that a resumed run needs to repeat the
         uninterrupted one bitwise (arrays and ints; names as stored in checkpoints)."""
         state = {}
-        for term in (self.closure, self.surface, self.source, self.ppe, self.floor, self.losses):
+        for term in (self.closure, self.surface, self.source, self.projection, self.losses):
             state.update(term.state_dict())
         state["wall_corrections"] = self.guard.corrections
         state["steps_done"] = self.steps_done
@@ -335,7 +342,7 @@ class Model:
 
     def load_state(self, state):
         """Restore :meth:`state_dict` (after the particle fields have been restored)."""
-        for term in (self.closure, self.surface, self.source, self.ppe, self.floor):
+        for term in (self.closure, self.surface, self.source, self.projection):
             term.load_state(state)
         self.losses.load_state(state, self.particles)
         self.guard.corrections = int(state["wall_corrections"])

@@ -3,7 +3,10 @@
 1. One fluid at rest for 1 s: p = rho g (H - y) away from the surface, particles stay put.
 2. Two fluids stably stratified at rest: piecewise-linear hydrostatic pressure with its kink
    at the interface and small spurious velocity (paper 5.5: no interface pressure noise).
+3. With ``projection = exact``, water at rest stays at rest (peak speed under 5e-3 m/s).
 """
+
+import dataclasses
 
 import numpy as np
 import pytest
@@ -145,3 +148,27 @@ def test_water_at_rest_keeps_its_potential_energy(wall_density, tmp_path):
     m = ds["kind"].values == 0
     mass = 1000.0 * float(ds.attrs["dx"]) ** 2 * m.sum()
     assert abs(float(ep.min())) < mass * G * 1e-4, f"PE change {float(ep.min()):.3f} J/m"
+
+
+def test_the_exact_projection_holds_still_water(tmp_path):
+    # projection = exact (mfisph.ppe.projection): the corrected velocity meets the source to
+    # round-off and the walls hold hydrostatics, so water at rest stays at rest -- the
+    # issue's bound of 5e-3 m/s; the compact PPE reaches 0.06-0.14 m/s here (measured at
+    # dx = 0.02: peak 0.0013 m/s over 1 s, pressure gradient 0.998 rho g, mean height
+    # +0.0002 dx)
+    scene = load_scene(SCENES / "still_tank.yaml").with_run_options(dx=0.02)
+    scene = dataclasses.replace(scene, numerics=scene.numerics.replace(projection="exact"))
+    out = tmp_path / "exact.nc"
+    run(scene, out, progress=False)
+    ds = open_trajectory(out)
+    m = ds["kind"].values == 0
+    speed = np.hypot(ds["u"].values[:, m], ds["v"].values[:, m])
+    assert speed.max() < 5e-3
+    y, p = ds["y"].values[-1, m], ds["p"].values[-1, m]
+    deep = y < 0.75 * 0.2
+    gradient = -np.polyfit(y[deep], p[deep], 1)[0]
+    assert gradient == pytest.approx(1000.0 * G, rel=0.01)
+    drift = abs(y.mean() - ds["y"].values[0, m].mean())
+    assert drift < 0.01 * float(ds.attrs["dx"])
+    assert int(ds.attrs["n_wall_corrections"]) == 0
+    assert int(ds.attrs["n_deep_clamp_steps"]) == 0

@@ -39,6 +39,9 @@ def run(m, steps=5):
     ({"shifting": 1.0}, "shifting", T.FickianShifting),
     ({}, "guard", T.WallGuard),
     ({"wall_guard": False}, "guard", T.NoWallGuard),
+    ({}, "projection", T.CompactProjection),
+    ({"projection": "exact"}, "projection", T.ExactProjection),
+    ({"projection": "exact"}, "floor", T.NoClamp),
 ])
 def test_each_option_resolves_to_one_term(numerics, attr, cls):
     assert isinstance(getattr(model(**numerics), attr), cls)
