@@ -355,6 +355,14 @@ MAX_LATTICE_NODES = 2.0e7
 neighbour lists, about what this 24 GB machine can run."""
 
 
+def check_numerics_fit(scene: Scene, prefix: str = "numerics.") -> None:
+    """Rules between the numerics and the scene: ``projection = exact`` needs a free surface
+    (in a closed box its pressure level has no stable anchor yet; ``docs/results.md``)."""
+    if scene.numerics.projection == "exact" and not scene.free_surface:
+        raise SceneError(f"{prefix}projection: 'exact' needs a free surface "
+                         f"(free_surface: true); a closed box takes 'compact'")
+
+
 def check_geometry(scene: Scene) -> None:
     """Geometric rules the schema cannot express, at the scene's dx.
 
@@ -363,6 +371,7 @@ def check_geometry(scene: Scene) -> None:
     """
     from mfisph.case.particles import lattice_in_shape, points_in_shape
 
+    check_numerics_fit(scene)
     dx = scene.dx
     xmin, ymin, xmax, ymax = scene.tank_bounds()
     nodes = (xmax - xmin) * (ymax - ymin) / (dx * dx)

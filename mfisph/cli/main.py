@@ -92,11 +92,12 @@ def cmd_run(args):
         scene = dataclasses.replace(scene, fluids=tuple(fluids[f.name] for f in scene.fluids))
     sets = _parse_sets(args.set)
     if sets:
-        from mfisph.case.scene import check_numerics
+        from mfisph.case.scene import check_numerics, check_numerics_fit
 
         num = scene.numerics.replace(**sets)
         check_numerics(num, "--set ")
         scene = dataclasses.replace(scene, numerics=num)
+        check_numerics_fit(scene, "--set ")
     progress = None if args.progress == "auto" else args.progress == "on"
     try:
         res = run(scene, args.out, progress=progress, checkpoint_every=args.checkpoint_every,

@@ -27,6 +27,13 @@ with, over the fluid (velocities, columns) and every particle (rows of D, column
   P_f + rho_f g . (r_w - r_f) (the walls do not move), so the walls hold hydrostatics and are
   not unknowns; a solid particle with no fluid neighbour keeps P = 0 (no fluid sees it).
 
+Free-surface scenes only (:func:`~mfisph.case.scene.check_numerics_fit`): in a closed box
+the pressure level has no stable anchor yet. The symmetric gradient feels the level (a
+constant P adds the kernel-sum error 2 P sum_b V_b grad W_ab), a negative one pulls particles
+together, and a particle held at P = 0 is pressed into the lid: the lidded lock exchange at
+dx = 0.02 lost 142 wall-guard corrections to one such particle in 1.1 s, and with the level
+set by a zero mean or by the topmost particle kept as a row it collapsed.
+
 The system is square over the non-surface fluid particles, sparse with the neighbours of
 neighbours (~4x the compact PPE's non-zeros) and not symmetric (S); it is solved by SciPy's
 SuperLU (the compact PPE's AMG needed ~250 BiCGSTAB iterations on it at dx = 0.01). Being

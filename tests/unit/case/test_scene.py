@@ -158,3 +158,13 @@ def test_reading_a_scene_does_not_load_the_solver():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True).stdout.split()
     assert out == ["False", "False"]
+
+
+def test_the_exact_projection_is_refused_in_a_closed_box():
+    data = yaml.safe_load((SCENES / "rayleigh_taylor.yaml").read_text())
+    data.setdefault("numerics", {})["projection"] = "exact"
+    with pytest.raises(SceneError, match="projection: 'exact' needs a free surface"):
+        scene_from_dict(data)
+    open_tank = copy.deepcopy(LOCK)
+    open_tank.setdefault("numerics", {})["projection"] = "exact"
+    assert scene_from_dict(open_tank).numerics.projection == "exact"
