@@ -136,8 +136,12 @@ class Numerics:
         0.07-0.14), and the lock exchange (SPS, to 2.155 s) gains 0.11 / 0.01 % of the released
         PE at dx = 0.02 / 0.01 with no pressure floor, but its front runs -13.7 / -14.0 %
         off the two-layer theory (compact: -5.9 / -4.5 %) and the wall guard fires 19 / 58
-        times (1 / 10). Its sparse products and SuperLU solve make a step several times
-        slower than the compact PPE's, so it is for measurements at dx >= 0.01.
+        times (1 / 10): the scheme dissipates (17-21 % of the released PE by 1.0 s, all of it
+        the pressure's work on the last velocity's divergence at the new positions), the
+        standing wave and the internal seiche lose 3x the compact step's amplitude per half
+        period, and the dam break at dx = 0.01 loses a run-up particle through the wall.
+        Closed boxes are refused. Its sparse products and SuperLU solve cost ~10x the
+        compact step, so it is for measurements at dx >= 0.01 (``docs/results.md``).
     pressure_gradient : str
         ``"volume_symmetric"``: (1/rho_a) sum V_b (P_a + P_b) grad W (Colagrossi & Landrini
         2003; equals eq 11 for one fluid but has no spurious force at a density jump);
