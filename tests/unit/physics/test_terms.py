@@ -140,11 +140,13 @@ def test_no_wall_guard_lets_a_particle_into_the_wall_and_the_guard_puts_it_back(
         assert m.wall_corrections == (1 if guard else 0)
 
 
-def test_state_dict_round_trip_repeats_the_run_bitwise():
+@pytest.mark.parametrize("projection", ["compact", "exact"])
+def test_state_dict_round_trip_repeats_the_run_bitwise(projection):
     """A model restored from another's state_dict (and particle fields) takes the same next
     steps bitwise: what the checkpoint stores is all the state the terms carry."""
-    a = run(model(turbulence="on", shifting=1.0), 20)  # the next solve rebuilds the AMG
-    b = model(turbulence="on", shifting=1.0)
+    opts = {"turbulence": "on", "shifting": 1.0, "projection": projection}
+    a = run(model(**opts), 20)  # the next solve rebuilds the AMG
+    b = model(**opts)
     for name in ("x", "y", "u", "v", "p", "rho"):
         getattr(b.particles, name)[:] = getattr(a.particles, name)
     b.load_state({k: np.asarray(v) for k, v in a.state_dict().items()})
