@@ -27,6 +27,7 @@ include: "workflow/rules/benchmark.smk"
 include: "workflow/rules/stress.smk"
 include: "workflow/rules/validate.smk"
 include: "workflow/rules/gallery.smk"
+include: "workflow/rules/projection.smk"
 
 
 rule all:

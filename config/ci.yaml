@@ -42,6 +42,12 @@ validate:
   t_end: 0.8
   heavy_density: [1300, 2000]
   scenes: [lock_exchange, lock_exchange_lid]
+projection:  # every scene of config.yaml's `projection:` (the scene lists merge key by key)
+  scenes:
+    still_tank: [0.04]
+    stratified_rest: [0.04]
+    lock_exchange: [0.04]
+  t_end: {still_tank: 0.5, stratified_rest: 0.5, lock_exchange: 0.8}
 gallery:
   dam_break: [0.02]
   standing_wave: [0.04]

@@ -59,6 +59,17 @@ spread:
   dx: [0.02, 0.01, 0.005]
   t_end: 1.1
   output_interval: [0.04, 0.05, 0.0625, 0.08, 0.1]
+# `snakemake -j2 projection`: each scene at each resolution with the compact PPE and with the
+# exact projection (numerics `projection`; mfisph/studies/projection.py); `still`: the scenes
+# that start at rest (exact answer u = 0), the others are lock releases; t_end per scene
+# (default: the scene's)
+projection:
+  scenes:
+    still_tank: [0.02, 0.01]
+    stratified_rest: [0.01]
+    lock_exchange: [0.02, 0.01]
+  still: [still_tank, stratified_rest]
+  t_end: {still_tank: 5.0, stratified_rest: 5.0, lock_exchange: 2.155}
 # `snakemake -j2 gallery`: standard scenes against published data (mfisph/studies/gallery.py),
 # scene -> the resolutions to run it at
 gallery:

@@ -93,6 +93,24 @@ def _spread(args):
     return 0
 
 
+def _projection(args):
+    from mfisph.studies import projection
+
+    for r in projection.summarise(args.runs, args.table, args.plot, args.still):
+        head = f"{r['scene']} dx {r['dx']:g} {r['projection']}: "
+        stop = "" if r["finished"] else f", stopped at t = {r['t_reached']:.2f} s: {r['failure']}"
+        nets = f"; wall guard {r['wall_corrections']}, deep-clamp steps {r['deep_clamp_steps']}"
+        if r["case"] == "still":
+            print(f"{head}peak speed {r['peak_speed']:.3g} m/s, median at the end "
+                  f"{r['median_speed_end']:.3g} m/s, mean height "
+                  f"{1e3 * r['mean_height_change_m']:+.3f} mm{nets}{stop}")
+        else:
+            print(f"{head}head speed {100 * r['head_speed_error']:+.1f} % against theory, "
+                  f"energy gain {100 * r['energy_gain']:.2f} %, lost by 1 s "
+                  f"{100 * r['energy_lost_by_1s']:.1f} % of the released PE{nets}{stop}")
+    return 0
+
+
 def _gallery(args):
     from mfisph.studies import gallery
 
@@ -188,6 +206,11 @@ def add_commands(sub):
                     "lock-release trajectories", _validate)
     _table_and_plot(sub, "spread", "one run's head-speed error against moved output times",
                     "lock-exchange trajectories that differ only in output_interval", _spread)
+    pj = _table_and_plot(sub, "projection", "the compact PPE against the exact projection: "
+                         "table, plot", "runs of both projections (finished or .partial)",
+                         _projection)
+    pj.add_argument("--still", nargs="*", default=[],
+                    help="scenes whose runs start at rest and should stay there")
     pg = _table_and_plot(sub, "gallery", "gallery runs against their references: table, "
                          "one figure per case", "gallery run outputs (finished or .partial)",
                          _gallery, plot=None)

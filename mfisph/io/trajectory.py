@@ -54,6 +54,15 @@ def partial_path(path) -> Path:
     return p.with_name(p.name + ".partial")
 
 
+def open_run(path):
+    """(dataset, finished?, failure message) for a run's output, or for its ``.partial`` where
+    the run stopped (the sweeps record a diverged run as a result)."""
+    p = Path(path)
+    src = p if p.exists() else partial_path(p)
+    ds = open_trajectory(src)
+    return ds, p.exists(), str(ds.attrs.get("failure", ""))
+
+
 def _clean_attr(v):
     if isinstance(v, bool):
         return int(v)

@@ -33,7 +33,7 @@ import numpy as np
 from mfisph.analysis.measures import column_profile, fluid_mask, heavy_thickness
 from mfisph.case.particles import Kind
 from mfisph.io.tables import write_rows
-from mfisph.io.trajectory import open_trajectory, partial_path
+from mfisph.io.trajectory import open_run
 from mfisph.studies.reference_data import KOSHIZUKA_OKA_1996, MARTIN_MOYCE_1952
 from mfisph.theory import (
     interfacial_wave_period,
@@ -43,19 +43,11 @@ from mfisph.theory import (
 )
 
 
-def _open(path):
-    """(dataset, finished?, failure message) for a run output or its .partial."""
-    p = Path(path)
-    src = p if p.exists() else partial_path(p)
-    ds = open_trajectory(src)
-    return ds, p.exists(), str(ds.attrs.get("failure", ""))
-
-
 def _coarse_first(paths):
     """The run outputs ordered by resolution, coarsest first (each opened once, closed)."""
     dxs = []
     for p in paths:
-        ds, _, _ = _open(p)
+        ds, _, _ = open_run(p)
         dxs.append(float(ds.attrs["dx"]))
         ds.close()
     return [p for _, p in sorted(zip(dxs, paths), key=lambda c: -c[0])]
@@ -125,7 +117,7 @@ class DamBreak:
         return t * math.sqrt(2 * g / a), z / a, a
 
     def row(self, path) -> dict:
-        ds, finished, failure = _open(path)
+        ds, finished, failure = open_run(path)
         T, Z, a = self.series(ds)
         ref_t, ref_z = MARTIN_MOYCE_1952["T"], MARTIN_MOYCE_1952["Z"]
         sel = (ref_t >= self.window[0]) & (ref_t <= self.window[1]) & (ref_t <= T[-1])
@@ -155,7 +147,7 @@ class DamBreak:
         tmax = 0.0
         far = None
         for p in _coarse_first(paths):
-            ds, finished, failure = _open(p)
+            ds, finished, failure = open_run(p)
             T, Z, a = self.series(ds)
             tmax = max(tmax, float(T[-1]))
             label = f"mfisph, dx = {float(ds.attrs['dx']):g} m"
@@ -235,7 +227,7 @@ class _Oscillation:
     """The period and the damping are measured over this many theory periods."""
 
     def row(self, path) -> dict:
-        ds, finished, failure = _open(path)
+        ds, finished, failure = open_run(path)
         t, s, theory, geometry = self.series(ds)
         row = (_run_row(self.case, path, ds, finished, failure)
                | {"t_reached": float(t[-1])} | geometry
@@ -261,7 +253,7 @@ class _Oscillation:
         fig, ax = plt.subplots(figsize=(6.8, 3.8))
         theory = None
         for p in _coarse_first(paths):
-            ds, finished, failure = _open(p)
+            ds, finished, failure = open_run(p)
             t, s, theory, _ = self.series(ds)
             s = s - s[t <= self.periods * theory].mean()
             label = f"mfisph, dx = {float(ds.attrs['dx']):g} m"
@@ -374,7 +366,7 @@ class ThreeLayerRest:
         return p
 
     def row(self, path) -> dict:
-        ds, finished, failure = _open(path)
+        ds, finished, failure = open_run(path)
         g = abs(float(np.atleast_1d(ds.attrs["gravity"])[-1]))
         layers, depth = self.layers(ds)
         m, lost = _fluid(ds)
@@ -414,7 +406,7 @@ class ThreeLayerRest:
 
         fig, (ax, bx) = plt.subplots(1, 2, figsize=(9.0, 3.8))
         for p in _coarse_first(paths):
-            ds, finished, _ = _open(p)
+            ds, finished, _ = open_run(p)
             g = abs(float(np.atleast_1d(ds.attrs["gravity"])[-1]))
             layers, depth = self.layers(ds)
             m, lost = _fluid(ds)
@@ -485,7 +477,7 @@ class RayleighTaylor:
         return ds["time"].values, spike, bubble, n, width
 
     def row(self, path) -> dict:
-        ds, finished, failure = _open(path)
+        ds, finished, failure = open_run(path)
         t, spike, bubble, n, width = self.series(ds)
         a = 0.5 * (bubble - spike)
         win = t <= self.linear_window + 1e-9
@@ -517,7 +509,7 @@ class RayleighTaylor:
         grid = fig.add_gridspec(1, 7, width_ratios=[2.6, 0.25] + [1] * 5)
         ax = fig.add_subplot(grid[0, 0])
         for p in ordered:
-            ds, finished, _ = _open(p)
+            ds, finished, _ = open_run(p)
             t, spike, bubble, n, _ = self.series(ds)
             label = f"dx = {float(ds.attrs['dx']):g} m"
             if not finished:
@@ -538,7 +530,7 @@ class RayleighTaylor:
         ax.set_title("(a) spike and bubble", fontsize=9)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=6, loc="lower left")
-        ds, _, _ = _open(ordered[-1])
+        ds, _, _ = open_run(ordered[-1])
         finest = float(ds.attrs["dx"])
         m = fluid_mask(ds)
         fl = ds["fluid"].values[m]
@@ -573,7 +565,7 @@ CASES = {"dam_break": DamBreak(), "standing_wave": StandingWave(),
 
 def case_of(path) -> str:
     """The gallery case of a run output, from its scene attribute."""
-    ds, _, _ = _open(path)
+    ds, _, _ = open_run(path)
     name = str(ds.attrs.get("scene", ""))
     ds.close()
     if name not in CASES:

@@ -102,6 +102,12 @@ SPR_CASES = {f"{scene}_dx{dx:g}_out{iv:g}": (scene, dx, iv)
              for scene in SPR.get("scenes", []) for dx in SPR.get("dx", [])
              for iv in SPR.get("output_interval", [])}
 
+# -- the compact PPE against the exact projection (config `projection:`)
+PRJ = config.get("projection", {})
+PRJ_CASES = {f"{scene}_dx{dx:g}_{proj}": (scene, dx, proj)
+             for scene, dxs in PRJ.get("scenes", {}).items() for dx in dxs
+             for proj in ("compact", "exact")}
+
 # -- the gallery of standard scenes (config `gallery:` scene -> resolutions)
 GAL = config.get("gallery", {})
 GAL_CASES = {f"{scene}_dx{dx:g}": (scene, dx) for scene, dxs in GAL.items() for dx in dxs}

@@ -71,6 +71,18 @@ properties:
       internal_seiche: {type: array, items: {type: number, exclusiveMinimum: 0}}
       rayleigh_taylor: {type: array, items: {type: number, exclusiveMinimum: 0}}
       three_layer_rest: {type: array, items: {type: number, exclusiveMinimum: 0}}
+  projection:
+    type: object
+    additionalProperties: false
+    properties:
+      scenes:
+        type: object
+        additionalProperties: {type: array, minItems: 1, items: {type: number, exclusiveMinimum: 0}}
+        propertyNames: {pattern: "^[A-Za-z0-9_.-]+$"}
+      still: {type: array, items: {type: string, pattern: "^[A-Za-z0-9_.-]+$"}}
+      t_end:
+        type: object
+        additionalProperties: {type: number, exclusiveMinimum: 0}
   figures:
     type: object
     required: [resolutions, reference, no_turbulence, ramp]

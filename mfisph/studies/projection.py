@@ -1,0 +1,127 @@
+"""The compact PPE against the exact projection (numerics ``projection``; the table and plot of
+``snakemake -j2 projection``), on states with a known answer and on the lock exchange.
+
+Each scene of the config runs at each resolution twice, once per projection, with everything
+else at the defaults. A run of a scene named as a state at rest (config ``projection:
+still``) is measured against its exact answer, u = 0: the peak fluid speed over the run, the
+median at its end, and how far the fluid's mean height moved (a settling column). A release (the lock exchange) is measured by
+the dense front's head speed against the two-layer theory for its depth
+(:func:`mfisph.analysis.measures.head_speed`), the largest rise of the mechanical energy above
+its start and the energy lost by t = 1 s, both as fractions of the released potential energy.
+Every row carries the safety nets' counts (wall-guard corrections, steps with a deep clamp).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from mfisph.analysis.measures import (
+    energy_budget,
+    energy_gain,
+    fluid_mask,
+    front_series,
+    head_speed,
+    theory_head_speed,
+)
+from mfisph.io.tables import write_rows
+from mfisph.io.trajectory import open_run
+
+STILL_BOUND = 5e-3  # m/s: the peak spurious speed a state at rest may keep (issue bound)
+
+
+def _speeds(ds):
+    m = fluid_mask(ds)
+    return np.hypot(ds["u"].values[:, m], ds["v"].values[:, m])
+
+
+def run_row(path, still_scenes=()) -> dict:
+    """One run's row of the table (finished run or its ``.partial``); a run of a scene in
+    ``still_scenes`` is measured as a state at rest, any other as a lock release."""
+    ds, finished, failure = open_run(path)
+    t = ds["time"].values
+    row = {"run": str(path), "scene": str(ds.attrs.get("scene", "")),
+           "dx": float(ds.attrs["dx"]),
+           "projection": str(ds.attrs.get("numerics_projection", "compact")),
+           "finished": finished, "failure": failure, "t_reached": float(t.max()),
+           "steps": int(ds.attrs.get("n_steps", 0)),
+           "wall_time_s": float(ds.attrs.get("wall_time_s", np.nan)),
+           "wall_corrections": int(ds.attrs.get("n_wall_corrections", 0)),
+           "deep_clamp_steps": int(ds.attrs.get("n_deep_clamp_steps", 0))}
+    speed = _speeds(ds)
+    if row["scene"] in still_scenes:
+        m = fluid_mask(ds)
+        y = ds["y"].values[:, m]
+        row |= {"case": "still", "peak_speed": float(speed.max()),
+                "median_speed_end": float(np.median(speed[-1])),
+                "mean_height_change_m": float(y[-1].mean() - y[0].mean()),
+                "still": bool(speed.max() < STILL_BOUND)}
+    else:
+        ek, ep, _ = energy_budget(ds)
+        released = -float(ep.min())
+        k1 = int(np.argmin(np.abs(t - 1.0)))
+        u = head_speed(ds, xf=front_series(ds))
+        theory = theory_head_speed(ds)
+        row |= {"case": "release", "head_speed": u, "theory_speed": theory,
+                "head_speed_error": u / theory - 1.0, "energy_gain": energy_gain(ds),
+                "energy_lost_by_1s": -float(ek[k1] + ep[k1]) / released,
+                "t_energy_lost": float(t[k1])}
+    ds.close()
+    return row
+
+
+def summarise(files, out_csv, out_png, still_scenes=()):
+    """The table (one row per run, scene / resolution / projection order) and the plot;
+    returns the rows."""
+    rows = [run_row(f, still_scenes) for f in files]
+    scenes = list(dict.fromkeys(r["scene"] for r in rows))
+    rows.sort(key=lambda r: (scenes.index(r["scene"]), -r["dx"], r["projection"]))
+    write_rows(rows, out_csv, first="run")
+    _plot(files, rows, out_png)
+    return rows
+
+
+def _plot(files, rows, out):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from mfisph.analysis.figures import save
+
+    fig, (a_still, a_rel) = plt.subplots(1, 2, figsize=(12.4, 4.2))
+    style = {"compact": "-", "exact": "--"}
+    keys = list(dict.fromkeys((r["scene"], r["dx"]) for r in rows))
+    colour = {k: f"C{i % 10}" for i, k in enumerate(keys)}
+    by_run = {r["run"]: r for r in rows}
+    for f in files:
+        r = by_run[str(f)]
+        ds, _, _ = open_run(f)
+        t = ds["time"].values
+        c, ls = colour[r["scene"], r["dx"]], style.get(r["projection"], ":")
+        name = f"{r['scene']}, dx = {r['dx']:g} m, {r['projection']}"
+        if r["case"] == "still":
+            a_still.semilogy(t[1:], np.maximum(_speeds(ds)[1:].max(axis=1), 1e-6), ls,
+                             color=c, label=f"{name}: peak {r['peak_speed']:.3g} m/s")
+        else:
+            ek, ep, _ = energy_budget(ds)
+            released = -float(ep.min())
+            a_rel.plot(t, 100 * (ek + ep) / released, ls, color=c,
+                       label=f"{name}: front {100 * r['head_speed_error']:+.1f} %, "
+                             f"gain {100 * r['energy_gain']:.2f} %")
+        ds.close()
+    a_still.axhline(STILL_BOUND, color="k", lw=0.8, ls=":")
+    a_still.text(0.01, STILL_BOUND * 1.15, "bound 5e-3 m/s",
+                 transform=a_still.get_yaxis_transform(), fontsize=7)
+    a_still.set_xlabel("t (s)")
+    a_still.set_ylabel("peak fluid speed (m/s); exact answer 0")
+    a_still.set_title("states at rest: solid compact PPE, dashed exact projection", fontsize=9)
+    a_rel.axhline(0.0, color="k", lw=0.8)
+    a_rel.set_xlabel("t (s)")
+    a_rel.set_ylabel("mechanical energy - start (% of the released PE)")
+    a_rel.set_title("lock exchange: energy (it may only fall); front against two-layer theory",
+                    fontsize=9)
+    for ax in (a_still, a_rel):
+        ax.grid(alpha=0.3)
+        if ax.lines:
+            ax.legend(fontsize=6.5, loc="best")
+    save(fig, out, pdf=False)
