@@ -129,19 +129,20 @@ class Numerics:
         extrapolated from the fluid with its hydrostatic part (Adami et al. 2012) instead of
         being unknowns; no floor (:mod:`mfisph.ppe.projection`; ``pressure_gradient``,
         ``pressure_floor``, ``wall_density`` and the ``ppe_*`` solver settings do not act).
-        Default ``"compact"``. Measured with ``"exact"`` (the other defaults): the still tank
-        holds (dx = 0.02: peak speed 0.001 / 0.002 m/s at 1 / 2 s against 0.139 / 0.07 with
-        ``"compact"``; the mean particle height stays 0.10000 m where the compact step settles
-        by 0.9 mm; dx = 0.01 to 5 s: median 0.003-0.006, peak 0.015-0.040 m/s, against 0.013 /
-        0.07-0.14), and the lock exchange (SPS, to 2.155 s) gains 0.11 / 0.01 % of the released
-        PE at dx = 0.02 / 0.01 with no pressure floor, but its front runs -13.7 / -14.0 %
-        off the two-layer theory (compact: -5.9 / -4.5 %) and the wall guard fires 19 / 58
-        times (1 / 10): the scheme dissipates (17-21 % of the released PE by 1.0 s, all of it
-        the pressure's work on the last velocity's divergence at the new positions), the
-        standing wave and the internal seiche lose 3x the compact step's amplitude per half
-        period, and the dam break at dx = 0.01 loses a run-up particle through the wall.
-        Closed boxes are refused. Its sparse products and SuperLU solve cost ~10x the
-        compact step, so it is for measurements at dx >= 0.01 (``docs/results.md``).
+        Default ``"compact"``. Measured with ``"exact"`` (``snakemake -j2 projection``, the
+        other defaults): still water holds far better but not yet well enough (dx = 0.02 to
+        5 s: peak speed 0.0058 m/s, 0.0013 over the first second, against 0.206 with
+        ``"compact"``; dx = 0.01: median 0.004 against 0.013 m/s at 5 s, peak 0.070 against
+        0.139), the column does not settle (-0.014 against -0.44 mm at dx = 0.01), and the
+        lock exchange (SPS, to 2.155 s) gains 0.11 / 0.01 % of the released PE at dx = 0.02 /
+        0.01 with no pressure floor; but its front runs -15.3 / -14.0 % off the two-layer
+        theory (compact: -7.7 / -4.4 %) and the wall guard fires 25 / 186 times (1 / 10): the
+        scheme dissipates (17-19 % of the released PE by 1.0 s, nearly all of it the
+        pressure's work on the last velocity's divergence at the new positions), the standing
+        wave and the internal seiche lose 3-8x the compact step's amplitude per half period,
+        and the dam break at dx = 0.01 loses a run-up particle through the wall. Closed boxes
+        are refused. Its sparse products and SuperLU solve cost 6-10x the compact step, so it
+        is for measurements at dx >= 0.01 (``docs/results.md``).
     pressure_gradient : str
         ``"volume_symmetric"``: (1/rho_a) sum V_b (P_a + P_b) grad W (Colagrossi & Landrini
         2003; equals eq 11 for one fluid but has no spurious force at a density jump);

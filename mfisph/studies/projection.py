@@ -7,7 +7,7 @@ still``) is measured against its exact answer, u = 0: the peak fluid speed over 
 median at its end, and how far the fluid's mean height moved (a settling column). A release
 (the lock exchange) is measured by the dense front's head speed against the two-layer theory
 for its depth (:func:`mfisph.analysis.measures.head_speed`), the largest rise of the mechanical
-energy above its start and the energy lost by t = 1 s (or the last frame before), both as
+energy above its start and the energy lost by t = 1 s (the frame nearest it), both as
 fractions of the released potential energy.
 Every row carries the safety nets' counts (wall-guard corrections, steps with a deep clamp).
 """
