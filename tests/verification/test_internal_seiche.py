@@ -9,7 +9,8 @@ import pytest
 from conftest import SCENES
 
 from mfisph import load_scene, run
-from mfisph.studies.gallery import InternalSeiche, _open
+from mfisph.io.trajectory import open_run
+from mfisph.studies.gallery import InternalSeiche
 
 
 @pytest.fixture(scope="module")
@@ -17,7 +18,7 @@ def seiche(tmp_path_factory):
     out = tmp_path_factory.mktemp("seiche") / "internal_seiche.nc"
     run(load_scene(SCENES / "internal_seiche.yaml").with_run_options(dx=0.01), out,
         progress=False)
-    ds, _, _ = _open(out)
+    ds, _, _ = open_run(out)
     t, s, theory, _ = InternalSeiche.series(ds)
     ds.close()
     return InternalSeiche().row(out), t, s, theory
