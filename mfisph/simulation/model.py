@@ -134,8 +134,6 @@ class Model:
             ps.y[:nf] += rng.uniform(-1, 1, nf) * num.initial_jitter * dx
         h = num.h_over_dx * dx
         n0 = rest_number_density(num.h_over_dx, dx, KERNELS[num.kernel])
-        solver = PressureSolver(num.ppe_solver, num.ppe_rtol, num.ppe_maxiter,
-                                num.ppe_rebuild_every, num.ppe_amg_theta)
         densities = [f.density for f in scene.fluids]
         surface = (FreeSurface(num.free_surface_threshold, n0, num.wall_surface == "dry", dx,
                                scene.gravity)
@@ -147,10 +145,12 @@ class Model:
             surface=surface,
             source=make_source(num, n0, ps, density_timescale(num, h, scene.gravity)),
             projection=(ExactProjection(ps, scene.gravity) if num.projection == "exact"
-                        else CompactProjection(PressureEquation(ps, solver),
-                                               FLOORS[num.pressure_floor](ps.kind != KIND_DUMMY),
-                                               PressureGradient(num.pressure_gradient),
-                                               surface.gauge)),
+                        else CompactProjection(
+                            PressureEquation(ps, PressureSolver(
+                                num.ppe_solver, num.ppe_rtol, num.ppe_maxiter,
+                                num.ppe_rebuild_every, num.ppe_amg_theta)),
+                            FLOORS[num.pressure_floor](ps.kind != KIND_DUMMY),
+                            PressureGradient(num.pressure_gradient), surface.gauge)),
             position=CentralUpdate() if num.position_update == "central" else ProjectedUpdate(),
             shifting=FickianShifting(num.shifting, h) if num.shifting > 0.0 else NoShifting(),
             guard=WallGuard(solid_cells(scene, dx)) if num.wall_guard else NoWallGuard(),
