@@ -48,8 +48,8 @@ def run_row(path, still_scenes=()) -> dict:
            "wall_time_s": float(ds.attrs.get("wall_time_s", np.nan)),
            "wall_corrections": int(ds.attrs.get("n_wall_corrections", 0)),
            "deep_clamp_steps": int(ds.attrs.get("n_deep_clamp_steps", 0))}
-    speed = _speeds(ds)
     if row["scene"] in still_scenes:
+        speed = _speeds(ds)
         m = fluid_mask(ds)
         y = ds["y"].values[:, m]
         row |= {"case": "still", "peak_speed": float(speed.max()),
