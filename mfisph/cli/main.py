@@ -36,6 +36,10 @@ def _add_run(sub):
                    help="wall seconds between checkpoints (default 5)")
     p.add_argument("--progress", choices=("auto", "on", "off"), default="auto")
     p.add_argument("--summary", help="also write the run figures as JSON here")
+    p.add_argument("--energy-budget", metavar="CSV",
+                   help="also write the fluid's energy budget per step here "
+                        "(mfisph.simulation.budget: the work of the viscous and pressure terms, "
+                        "split against the source's divergence)")
     p.add_argument("--allow-divergence", metavar="STATUS.json",
                    help="for sweeps that probe stability: a run that diverges exits 0 and is "
                         "recorded in this JSON file (outcome, message, frames in the .partial); "
@@ -101,7 +105,8 @@ def cmd_run(args):
     progress = None if args.progress == "auto" else args.progress == "on"
     try:
         res = run(scene, args.out, progress=progress, checkpoint_every=args.checkpoint_every,
-                  resume=not args.no_resume, overwrite=args.overwrite)
+                  resume=not args.no_resume, overwrite=args.overwrite,
+                  energy_budget=args.energy_budget)
     except RunFailed as exc:
         if not args.allow_divergence:
             raise

@@ -7,6 +7,8 @@
     correct      u(t+dt) = u* - grad P / rho dt                         (eq 8, 11)
     move         r(t+dt) from the position update (eq 9), the source's density advanced,
                  shifting, the wall guard, lost particles held
+    (budget      what the step did to the energy: a no-op unless asked for,
+                 :mod:`mfisph.simulation.budget`)
 
 :class:`Model` is built once from a scene: every option that changes what the step computes
 is resolved there into a term object of :mod:`mfisph.physics.terms` (or a no-op variant), so
@@ -61,6 +63,7 @@ from mfisph.physics.terms import (
 )
 from mfisph.physics.turbulence import make_closure
 from mfisph.ppe.pressure import PressureSolver
+from mfisph.simulation.budget import NoBudget
 from mfisph.simulation.losses import Divergence, Losses
 
 __all__ = ["PHASES", "Diagnostics", "Divergence", "Model", "StepInfo"]
@@ -121,6 +124,7 @@ class Model:
     losses: Losses
     steps_done: int = 0
     timers: dict = field(default_factory=lambda: dict.fromkeys(PHASES, 0.0))
+    budget: object = field(default_factory=NoBudget)  # NoBudget | EnergyBudget
 
     @classmethod
     def from_scene(cls, scene) -> Model:
@@ -187,8 +191,10 @@ class Model:
         nb, geom = self.locate("neighbours")
         n_star, mixed, surface = self.densities(nb, geom)
         sol = self.solve_pressure(nb, geom, n_star, surface, dt)
+        self.budget.projected(self, start, nb, geom, surface)
         self.correct(nb, geom, dt)
         self.move(nb, geom, start, n_star, surface, dt)
+        self.budget.moved(self, dt)
         self.diagnose(diag, n_star, mixed, surface)
         self.steps_done += 1
         return StepInfo(dt, sol.iterations, sol.residual), diag

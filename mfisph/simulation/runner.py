@@ -21,6 +21,7 @@ from threadpoolctl import threadpool_limits
 
 from mfisph.io.trajectory import TrajectoryWriter, partial_path
 from mfisph.simulation import checkpoint
+from mfisph.simulation.budget import EnergyBudget
 from mfisph.simulation.loop import (
     Callback,
     IterationInterval,
@@ -144,17 +145,21 @@ class _Progress:
 
 
 def run(scene, out, *, progress=None, checkpoint_every=5.0, resume=True,
-        overwrite=False) -> RunResult:
+        overwrite=False, energy_budget=None) -> RunResult:
     """Run ``scene`` to its end time and write the trajectory to ``out`` (NetCDF).
 
     A run killed at any point leaves ``<out>.partial`` and ``<out>.checkpoint.npz``; calling
     :func:`run` again with the same scene and options continues from the checkpoint and gives
     the same file an uninterrupted run would (bitwise: the state is saved exactly and every
     sum is evaluated in a fixed order). An existing ``out`` is kept unless ``overwrite``.
+    ``energy_budget``: also write the per-step energy budget of :mod:`mfisph.simulation.budget`
+    (CSV) there when the run ends or fails.
     """
     out = Path(out)
     _check_writable(out, overwrite)
     model = Model.from_scene(scene)
+    if energy_budget is not None:
+        model.budget = EnergyBudget()
     attrs = run_attrs(model)
     fp = checkpoint.fingerprint(attrs)
     attrs["run_fingerprint"] = fp
@@ -178,6 +183,8 @@ def run(scene, out, *, progress=None, checkpoint_every=5.0, resume=True,
         writer = TrajectoryWriter(out, ps, attrs, names, fields)
         writer.write(0.0, ps, None)
     resumed = step
+    if energy_budget is not None:
+        model.budget.start_at(t)
     bar = _Progress(scene.t_end, progress if progress is not None else sys.stderr.isatty())
     t_start = time.perf_counter()
 
@@ -219,6 +226,8 @@ def run(scene, out, *, progress=None, checkpoint_every=5.0, resume=True,
                         f"are in {partial_path(out)}", partial_path(out)) from None
     finally:
         blas_limit.restore_original_limits()
+        if energy_budget is not None:
+            model.budget.write(energy_budget)
     bar.close()
     wall = wall_before + time.perf_counter() - t_start
     timers = {k: round(v, 4) for k, v in model.timers.items()}
