@@ -136,9 +136,10 @@ class Numerics:
         0.139), the column does not settle (-0.014 against -0.44 mm at dx = 0.01), and the
         lock exchange (SPS, to 2.155 s) gains 0.11 / 0.01 % of the released PE at dx = 0.02 /
         0.01 with no pressure floor; but its front runs -15.3 / -14.0 % off the two-layer
-        theory (compact: -7.7 / -4.4 %) and the wall guard fires 25 / 186 times (1 / 10): the
+        theory (compact: -7.7 / -4.4 %) and the wall guard fires 25 / 186 times (1 / 10); the
         scheme dissipates (17-19 % of the released PE by 1.0 s, nearly all of it the
-        pressure's work on the last velocity's divergence at the new positions), the standing
+        pressure's work on the last velocity's divergence at the new positions; a shorter step
+        dissipates less but leaves the front as slow), the standing
         wave and the internal seiche lose 3-8x the compact step's amplitude per half period,
         and the dam break at dx = 0.01 loses a run-up particle through the wall. Closed boxes
         are refused. Its sparse products and SuperLU solve cost 6-10x the compact step, so it
