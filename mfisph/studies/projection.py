@@ -35,9 +35,10 @@ def _speeds(ds):
     return np.hypot(ds["u"].values[:, m], ds["v"].values[:, m])
 
 
-def run_row(path, still_scenes=()) -> dict:
-    """One run's row of the table (finished run or its ``.partial``); a run of a scene in
-    ``still_scenes`` is measured as a state at rest, any other as a lock release."""
+def run_row(path, still_scenes=()) -> tuple[dict, tuple]:
+    """One run's row of the table (finished run or its ``.partial``) and the series its plot
+    draws, (t, peak speed per frame) or (t, energy change in % of the released PE); a run of a
+    scene in ``still_scenes`` is measured as a state at rest, any other as a lock release."""
     ds, finished, failure = open_run(path)
     t = ds["time"].values
     row = {"run": str(path), "scene": str(ds.attrs.get("scene", "")),
@@ -56,6 +57,7 @@ def run_row(path, still_scenes=()) -> dict:
                 "median_speed_end": float(np.median(speed[-1])),
                 "mean_height_change_m": float(y[-1].mean() - y[0].mean()),
                 "still": bool(speed.max() < STILL_BOUND)}
+        series = (t, speed.max(axis=1))
     else:
         ek, ep, _ = energy_budget(ds)
         released = -float(ep.min())
@@ -66,22 +68,24 @@ def run_row(path, still_scenes=()) -> dict:
                 "head_speed_error": u / theory - 1.0, "energy_gain": energy_gain(ds),
                 "energy_lost_by_1s": -float(ek[k1] + ep[k1]) / released,
                 "t_energy_lost": float(t[k1])}
+        series = (t, 100 * (ek + ep) / released)
     ds.close()
-    return row
+    return row, series
 
 
 def summarise(files, out_csv, out_png, still_scenes=()):
     """The table (one row per run, scene / resolution / projection order) and the plot;
     returns the rows."""
-    rows = [run_row(f, still_scenes) for f in files]
+    runs = [run_row(f, still_scenes) for f in files]
+    rows = [r for r, _ in runs]
     scenes = list(dict.fromkeys(r["scene"] for r in rows))
     rows.sort(key=lambda r: (scenes.index(r["scene"]), -r["dx"], r["projection"]))
     write_rows(rows, out_csv, first="run")
-    _plot(files, rows, out_png)
+    _plot(runs, rows, out_png)
     return rows
 
 
-def _plot(files, rows, out):
+def _plot(runs, rows, out):
     import matplotlib
 
     matplotlib.use("Agg")
@@ -93,23 +97,16 @@ def _plot(files, rows, out):
     style = {"compact": "-", "exact": "--"}
     keys = list(dict.fromkeys((r["scene"], r["dx"]) for r in rows))
     colour = {k: f"C{i % 10}" for i, k in enumerate(keys)}
-    by_run = {r["run"]: r for r in rows}
-    for f in files:
-        r = by_run[str(f)]
-        ds, _, _ = open_run(f)
-        t = ds["time"].values
+    for r, (t, curve) in runs:
         c, ls = colour[r["scene"], r["dx"]], style.get(r["projection"], ":")
         name = f"{r['scene']}, dx = {r['dx']:g} m, {r['projection']}"
         if r["case"] == "still":
-            a_still.semilogy(t[1:], np.maximum(_speeds(ds)[1:].max(axis=1), 1e-6), ls,
-                             color=c, label=f"{name}: peak {r['peak_speed']:.3g} m/s")
+            a_still.semilogy(t[1:], np.maximum(curve[1:], 1e-6), ls, color=c,
+                             label=f"{name}: peak {r['peak_speed']:.3g} m/s")
         else:
-            ek, ep, _ = energy_budget(ds)
-            released = -float(ep.min())
-            a_rel.plot(t, 100 * (ek + ep) / released, ls, color=c,
+            a_rel.plot(t, curve, ls, color=c,
                        label=f"{name}: front {100 * r['head_speed_error']:+.1f} %, "
                              f"gain {100 * r['energy_gain']:.2f} %")
-        ds.close()
     a_still.axhline(STILL_BOUND, color="k", lw=0.8, ls=":")
     a_still.text(0.01, STILL_BOUND * 1.15, "bound 5e-3 m/s",
                  transform=a_still.get_yaxis_transform(), fontsize=7)
