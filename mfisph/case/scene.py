@@ -154,6 +154,10 @@ class Scene:
     domain_top_margin: float = 1.0
     lost_volume_limit: float = 1.0e-3
 
+    def fluid_area(self) -> float:
+        """Area the fluid blocks fill at the start, m^2 (per metre of span)."""
+        return float(sum(abs(_signed_area(b.shape.array())) for b in self.blocks))
+
     def tank_bounds(self) -> tuple:
         """(xmin, ymin, xmax, ymax) of the walls, m."""
         xs = [b for s in self.walls for b in s.bounds()]

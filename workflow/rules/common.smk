@@ -1,5 +1,7 @@
+import functools
 import math
 
+from mfisph.case.scene import load_scene
 from mfisph.defaults import Numerics
 
 
@@ -7,12 +9,28 @@ def traj(run):
     return f"{RES}/runs/{run}.nc"
 
 
+@functools.lru_cache(maxsize=None)
+def _scene(name):
+    return load_scene(f"config/scenes/{name}.yaml")
+
+
+def run_work(run):
+    """Expected particle-steps of a run (millions): the fluid's area over dx^2 particles
+    times t_end over a step of ~0.4 dx per m/s (cfl 0.2, h = 1.5 dx, |u|max ~ 0.7 m/s:
+    1039 steps for the dx = 0.005 lock exchange to 2.155 s, 884 for the ramp to 3.4 s)."""
+    r = RUNS[run]
+    try:
+        scene = _scene(r["scene"])
+    except (OSError, ValueError):
+        return 0.0  # the run itself reports what is wrong with its scene, in one line
+    t_end = float(r.get("t_end", scene.t_end))
+    return scene.fluid_area() / r["dx"] ** 2 * t_end / (0.4 * r["dx"]) / 1e6
+
+
 def run_minutes(run):
     """Runtime bound, minutes: ~5e4 particle-steps/s on one thread (measured at dx = 0.01
-    and 0.005 with the other core busy), x3 margin; steps ~ 1/dx, particles ~ 1/dx^2."""
-    r = RUNS[run]
-    scale = (0.01 / r["dx"]) ** 3
-    return max(2, int(math.ceil(3 * scale * (r.get("t_end", 3.4) / 2.155))))
+    and 0.005 with the other core busy: 1.2-1.5e5), x3 margin."""
+    return max(2, int(math.ceil(3 * run_work(run) * 1e6 / 5e4 / 60)))
 
 
 def figures_all():

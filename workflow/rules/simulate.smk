@@ -19,6 +19,8 @@ rule simulate:
         turbulence=lambda w: RUNS[w.run]["turbulence"],
         t_end=lambda w: (f"--t-end {RUNS[w.run]['t_end']}" if "t_end" in RUNS[w.run] else ""),
     threads: 1
+    # the longest runs first, so that the short ones and the analysis fill the other core
+    priority: lambda w: run_work(w.run)
     resources:
         mem_mb=2000,
         runtime=lambda w: run_minutes(w.run),
