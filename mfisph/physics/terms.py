@@ -34,6 +34,7 @@ from mfisph.physics.operators import (
     number_density_gradient,
     pressure_acceleration,
     shifting_displacement,
+    solid_velocity,
     velocity_divergence,
 )
 from mfisph.physics.surfaces import interface_flags, near_surface
@@ -134,6 +135,53 @@ class PinnedLevel:
 
     def load_state(self, state):
         pass
+
+
+# -- the walls' velocity in the viscous and SPS terms ----------------------------------------
+
+
+class WallsAtRest:
+    """Wall and dummy particles carry u = 0 in the viscous (eq 13) and SPS (eq 14-15) sums
+    (``wall_slip = at_rest``): the fluid next to a wall sees half the shear of a no-slip
+    wall and the SPS strain rate reads the wall's zero velocity."""
+
+    def velocities(self, ps, nb, geom):
+        return ps.u, ps.v
+
+
+class _ExtrapolatedWalls:
+    """Solid particles carry a velocity extrapolated from their fluid neighbours
+    (:func:`~mfisph.physics.operators.solid_velocity`)."""
+
+    mirror_normal = False
+    sign = 1.0
+
+    def velocities(self, ps, nb, geom):
+        nf = ps.nfluid
+        us, vs = solid_velocity(*nb, geom[0], geom[1], geom[2], ps.u, ps.v, nf,
+                                self.mirror_normal, self.sign)
+        u, v = ps.u.copy(), ps.v.copy()
+        u[nf:] = us
+        v[nf:] = vs
+        return u, v
+
+
+class FreeSlipWalls(_ExtrapolatedWalls):
+    """``wall_slip = free``: the walls carry the fluid's tangential velocity and the mirror
+    image of its normal one, so they exert no shear and add no strain to the SPS closure,
+    while the viscous term still resists motion into the wall."""
+
+    mirror_normal = True
+
+
+class NoSlipWalls(_ExtrapolatedWalls):
+    """``wall_slip = no_slip``: the walls carry minus the fluid's velocity, which puts u = 0
+    on the wall face (Adami et al. 2012)."""
+
+    sign = -1.0
+
+
+WALL_SLIP = {"at_rest": WallsAtRest, "free": FreeSlipWalls, "no_slip": NoSlipWalls}
 
 
 # -- the PPE source (eq 7) ----------------------------------------------------------------

@@ -53,7 +53,7 @@ class NoClosure:
     active: bool = False
     nu_t = None
 
-    def acceleration(self, ps, nb, geom):
+    def acceleration(self, ps, nb, geom, u, v):
         return None, None, None
 
     def state_dict(self) -> dict:
@@ -87,12 +87,13 @@ class SPSClosure:
     active: bool = True
     nu_t: np.ndarray | None = field(default=None, repr=False, compare=False)
 
-    def acceleration(self, ps, nb, geom):
-        """Return (ax, ay, nu_t) for the fluid particles at the current state."""
+    def acceleration(self, ps, nb, geom, u, v):
+        """Return (ax, ay, nu_t) for the fluid particles at the current state, with the
+        velocities ``u, v`` of every particle (the walls' from the wall-slip term)."""
         offsets, nbr = nb
         rx, ry, _, dwr = geom
         nf = ps.nfluid
-        g = velocity_gradient(offsets, nbr, rx, ry, dwr, ps.vol, ps.u, ps.v, nf)
+        g = velocity_gradient(offsets, nbr, rx, ry, dwr, ps.vol, u, v, nf)
         nu_t, txx, txy, tyy = sps_stress(*g, self.cs, self.c_i, self.dx)
         ax, ay = stress_divergence(offsets, nbr, rx, ry, dwr, ps.vol, ps.rho, txx, txy, tyy,
                                    nf, nf)

@@ -55,8 +55,10 @@ from mfisph.physics.terms import (
     PinnedLevel,
     PressureEquation,
     PressureGradient,
+    WALL_SLIP,
     ProjectedUpdate,
     WallGuard,
+    WallsAtRest,
     body_force_step,
     density_timescale,
     make_source,
@@ -122,6 +124,7 @@ class Model:
     guard: object  # WallGuard | NoWallGuard
     interfaces: object  # InterfaceFlags | NoInterfaces
     losses: Losses
+    walls: object = field(default_factory=WallsAtRest)  # WallsAtRest | FreeSlipWalls | NoSlipWalls
     steps_done: int = 0
     timers: dict = field(default_factory=lambda: dict.fromkeys(PHASES, 0.0))
     budget: object = field(default_factory=NoBudget)  # NoBudget | EnergyBudget
@@ -161,7 +164,8 @@ class Model:
             interfaces=(InterfaceFlags(densities, num.interface_tolerance)
                         if len(scene.fluids) > 1 else NoInterfaces()),
             losses=Losses(ps, scene.domain(), scene.lost_volume_limit,
-                          [f.name for f in scene.fluids], dx))
+                          [f.name for f in scene.fluids], dx),
+            walls=WALL_SLIP[num.wall_slip]())
 
     @property
     def solver(self):
@@ -219,9 +223,10 @@ class Model:
         if self.source.wants_start_density:  # density_reinit_target = moved
             w0 = kernel_w(0.0, self.h, KERNELS[self.numerics.kernel])
             self.source.start_of_step(number_density(*nb, geom[2], w0))
+        uw, vw = self.walls.velocities(ps, nb, geom)
         ax, ay = viscous_acceleration(*nb, *geom[:2], geom[3], ps.vol, ps.rho, ps.nu,
-                                      ps.u, ps.v, nf)
-        tx, ty, diag.nu_t = self.closure.acceleration(ps, nb, geom)
+                                      uw, vw, nf)
+        tx, ty, diag.nu_t = self.closure.acceleration(ps, nb, geom, uw, vw)
         if tx is not None:
             ax += tx
             ay += ty

@@ -42,6 +42,9 @@ def run(m, steps=5):
     ({}, "projection", T.CompactProjection),
     ({"projection": "exact"}, "projection", T.ExactProjection),
     ({"projection": "exact"}, "floor", T.NoClamp),
+    ({}, "walls", T.WallsAtRest),
+    ({"wall_slip": "free"}, "walls", T.FreeSlipWalls),
+    ({"wall_slip": "no_slip"}, "walls", T.NoSlipWalls),
 ])
 def test_each_option_resolves_to_one_term(numerics, attr, cls):
     assert isinstance(getattr(model(**numerics), attr), cls)
@@ -293,3 +296,76 @@ def test_reinit_target_moved_pulls_towards_the_density_where_the_step_ended():
     fresh = model(turbulence="on", density_reinit_target="moved")
     fresh.source.load_state(src.state_dict())
     assert np.array_equal(fresh.source.full, full)
+
+
+def _uniform_flow(wall_slip, u0=0.3, v0=0.0):
+    """A still tank's particles at rest positions, every fluid particle moving at (u0, v0)."""
+    m = model("still_tank", dx=0.02, wall_slip=wall_slip)
+    ps = m.particles
+    ps.u[:ps.nfluid] = u0
+    ps.v[:ps.nfluid] = v0
+    nb, geom = m.locate("neighbours")
+    return m, ps, nb, geom
+
+
+def _bed_row(ps, dx=0.02):
+    """The fluid row next to the bed, two supports (6 dx) from the side walls: a bed particle
+    nearer the corner sees its fluid neighbours on one side only, which tilts its normal."""
+    x, y = ps.x[:ps.nfluid], ps.y[:ps.nfluid]
+    return np.flatnonzero((y < 0.6 * dx) & (x > 6 * dx) & (x < x.max() - 6 * dx))
+
+
+@pytest.mark.parametrize("wall_slip, drag", [("free", False), ("at_rest", True),
+                                             ("no_slip", True)])
+def test_free_slip_walls_exert_no_shear_on_a_flow_along_them(wall_slip, drag):
+    """Uniform flow along the bed (exact answer: no shear stress under free slip): the viscous
+    acceleration of the bed row and its velocity gradient vanish with free-slip walls (the
+    walls carry the flow's own tangential velocity), and oppose the flow with walls at rest
+    or no-slip walls; no-slip (u = 0 on the wall face) drags twice as hard as walls at rest."""
+    from mfisph.physics.operators import velocity_gradient, viscous_acceleration
+
+    m, ps, nb, geom = _uniform_flow(wall_slip)
+    uw, vw = m.walls.velocities(ps, nb, geom)
+    nu = np.full(ps.n, 1.0e-3)
+    ax, _ = viscous_acceleration(*nb, *geom[:2], geom[3], ps.vol, ps.rho, nu, uw, vw,
+                                 ps.nfluid)
+    dudx, dudy, _, _ = velocity_gradient(*nb, *geom[:2], geom[3], ps.vol, uw, vw, ps.nfluid)
+    bed = _bed_row(ps)
+    if drag:
+        assert np.all(ax[bed] < 0.0) and np.all(np.abs(dudy[bed]) > 1.0)
+    else:
+        assert np.abs(ax[bed]).max() < 1e-12 and np.abs(dudy[bed]).max() < 1e-9
+    if wall_slip == "no_slip":
+        _, ps0, nb0, geom0 = _uniform_flow("at_rest")
+        rest = viscous_acceleration(*nb0, *geom0[:2], geom0[3], ps0.vol, ps0.rho, nu,
+                                    ps0.u, ps0.v, ps0.nfluid)[0]
+        assert np.allclose(ax[bed] / rest[bed], 2.0, rtol=0.05)
+
+
+def test_free_slip_walls_mirror_the_flow_into_them():
+    """Fluid moving straight down onto the bed: free-slip bed particles carry the mirror image,
+    +v, so the bed still resists the motion into it (the viscous term points up)."""
+    from mfisph.physics.operators import viscous_acceleration
+
+    m, ps, nb, geom = _uniform_flow("free", u0=0.0, v0=-0.2)
+    uw, vw = m.walls.velocities(ps, nb, geom)
+    nf = ps.nfluid
+    x, y = ps.x[nf:], ps.y[nf:]
+    below = (y < 0.0) & (x > 0.1) & (x < 0.4) & (y > -0.02)
+    assert np.allclose(vw[nf:][below], 0.2) and np.allclose(uw[nf:][below], 0.0, atol=1e-12)
+    nu = np.full(ps.n, 1.0e-3)
+    _, ay = viscous_acceleration(*nb, *geom[:2], geom[3], ps.vol, ps.rho, nu, uw, vw, nf)
+    assert np.all(ay[_bed_row(ps)] > 0.0)
+
+
+def test_free_slip_moves_the_eddy_viscosity_off_the_walls():
+    """The SPS closure of a uniform flow along the walls: with free-slip walls the strain rate
+    is zero next to them as everywhere (nu_t = 0), with walls at rest the bed row reads the
+    wall's zero velocity as strain."""
+    for wall_slip, strained in (("free", False), ("at_rest", True)):
+        m, ps, nb, geom = _uniform_flow(wall_slip)
+        closure = SPSClosure(cs=0.1, c_i=0.0066, dx=0.02)
+        uw, vw = m.walls.velocities(ps, nb, geom)
+        _, _, nu_t = closure.acceleration(ps, nb, geom, uw, vw)
+        bed = _bed_row(ps)
+        assert (nu_t[bed].min() > 1e-5) if strained else (nu_t[bed].max() < 1e-12)
