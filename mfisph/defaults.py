@@ -273,13 +273,14 @@ class Numerics:
         The velocity the wall and dummy particles carry in the viscous (eq 13) and SPS
         (eq 14-15) sums: ``"at_rest"`` u = 0 (half the shear of a no-slip wall, and the SPS
         strain rate reads the wall's zero velocity); ``"free"`` the kernel-weighted mean of
-        their fluid neighbours' velocity (no shear, no wall strain); ``"no_slip"`` minus that
+        their fluid neighbours' velocity with its normal component (about the wall's
+        geometric normal) reversed (no shear, no wall strain); ``"no_slip"`` minus that
         mean, u = 0 on the wall face (Adami, Hu & Adams 2012). The pressure step always sees
         the walls at rest. Default ``"at_rest"``: ``"free"`` takes the SPS strain off the
-        walls (lock exchange dx = 0.01 at 1.08 s: nu_t/nu next to the walls median 1.9
-        against 4.6, peak 18 against 30) with the front, energy, dam break and waves within
-        their spread, but the current's run-up on the dry end wall fires the wall guard 8 /
-        101 times at dx = 0.02 / 0.01 (1 / 10) (``docs/numerics.md``).
+        walls (lock exchange dx = 0.01 at 1.08 s: nu_t/nu next to the walls median 1.6
+        against 4.6, peak 20 against 30) with the front, energy, dam break and waves within
+        their spread, but at dx = 0.02 the current's run-up on the dry end wall fires the wall
+        guard 106 times (1) (``docs/numerics.md``).
     shifting : float
         Particle-shifting coefficient A of Lind et al. (2012), dr = -A h |u| dt grad C, with
         the normal component removed at the free surface and at fluid-fluid interfaces;

@@ -158,6 +158,23 @@ def build_particles(scene, dx: float, layers: int) -> Particles:
         nfluid=nf, nwall=nw, ndummy=nd)
 
 
+def solid_normals(scene, dx: float, ps: Particles):
+    """Unit normals of the solid particles, pointing out of the wall (into the tank): from
+    each solid particle towards the nearest lattice node that is not solid (the mean
+    direction where several are equally near: a staircase step, a corner). Returns (nx, ny)
+    over the solid particles (index i is particle nfluid + i)."""
+    nodes, solid = _tank_nodes(scene, dx)
+    open_nodes = nodes[~solid]
+    pts = np.c_[ps.x[ps.nfluid:], ps.y[ps.nfluid:]]
+    d, idx = cKDTree(open_nodes).query(pts, k=8)
+    tie = d <= d[:, :1] + 1e-6 * dx
+    vec = (open_nodes[idx] - pts[:, None, :]) / d[..., None] * tie[..., None]
+    s = vec.sum(axis=1)
+    norm = np.hypot(s[:, 0], s[:, 1])
+    norm[norm == 0.0] = np.inf
+    return s[:, 0] / norm, s[:, 1] / norm
+
+
 def solid_layers(numerics, dx) -> int:
     """Rows of solid particles: the scene's choice, or enough to cover the support 2h."""
     if numerics.wall_layers > 0:

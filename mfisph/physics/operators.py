@@ -9,8 +9,6 @@ deterministic under ``prange``.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from numba import njit, prange
 
@@ -112,14 +110,14 @@ def velocity_gradient(offsets, nbr, rx, ry, dwr, vol, u, v, nfluid):
 
 
 @njit(cache=True, parallel=True)
-def solid_velocity(offsets, nbr, rx, ry, w, u, v, nfluid, mirror_normal, sign):
+def solid_velocity(offsets, nbr, w, u, v, nfluid, nx, ny, mirror_normal, sign):
     """The velocity each solid particle carries in the viscous and SPS sums, m/s.
 
     u~ = sum_f W_sf u_f / sum_f W_sf over the fluid neighbours f of solid particle s (0 with
-    none in reach; Adami, Hu & Adams 2012); with ``mirror_normal`` its component along
-    n = the unit vector from s towards sum_f W_sf (r_f - r_s) (into the fluid) is reversed,
-    u~ - 2 (u~ . n) n; then times ``sign``. Returns (us, vs) over the solid particles
-    (index i is particle nfluid + i). ``rx, ry`` are r_a - r_b of the pair list.
+    none in reach; Adami, Hu & Adams 2012); with ``mirror_normal`` its component along the
+    wall normal (nx, ny) (unit, per solid particle) is reversed, u~ - 2 (u~ . n) n; then
+    times ``sign``. Returns (us, vs) over the solid particles (index i is particle
+    nfluid + i).
     """
     n = offsets.shape[0] - 1
     us = np.zeros(n - nfluid)
@@ -129,27 +127,19 @@ def solid_velocity(offsets, nbr, rx, ry, w, u, v, nfluid, mirror_normal, sign):
         den = 0.0
         su = 0.0
         sv = 0.0
-        cx = 0.0
-        cy = 0.0
         for k in range(offsets[a], offsets[a + 1]):
             b = nbr[k]
             if b < nfluid:
                 den += w[k]
                 su += w[k] * u[b]
                 sv += w[k] * v[b]
-                cx -= w[k] * rx[k]
-                cy -= w[k] * ry[k]
         if den > 0.0:
             mu = su / den
             mv = sv / den
             if mirror_normal:
-                c = math.sqrt(cx * cx + cy * cy)
-                if c > 0.0:
-                    nx = cx / c
-                    ny = cy / c
-                    un = mu * nx + mv * ny
-                    mu -= 2.0 * un * nx
-                    mv -= 2.0 * un * ny
+                un = mu * nx[i] + mv * ny[i]
+                mu -= 2.0 * un * nx[i]
+                mv -= 2.0 * un * ny[i]
             us[i] = sign * mu
             vs[i] = sign * mv
     return us, vs

@@ -27,7 +27,7 @@ import time
 import numpy as np
 from numba import njit, prange
 
-from mfisph.case.particles import KIND_DUMMY, KIND_FLUID, KIND_WALL
+from mfisph.case.particles import KIND_DUMMY, KIND_FLUID, KIND_WALL, solid_normals
 from mfisph.physics.operators import (
     fluid_solid_density,
     highest_fluid_neighbour,
@@ -151,14 +151,19 @@ class WallsAtRest:
 
 class _ExtrapolatedWalls:
     """Solid particles carry a velocity extrapolated from their fluid neighbours
-    (:func:`~mfisph.physics.operators.solid_velocity`)."""
+    (:func:`~mfisph.physics.operators.solid_velocity`); ``normals`` are the walls' unit
+    normals (:func:`~mfisph.case.particles.solid_normals`), read where the normal component
+    is mirrored."""
 
     mirror_normal = False
     sign = 1.0
 
+    def __init__(self, normals):
+        self.nx, self.ny = normals
+
     def velocities(self, ps, nb, geom):
         nf = ps.nfluid
-        us, vs = solid_velocity(*nb, geom[0], geom[1], geom[2], ps.u, ps.v, nf,
+        us, vs = solid_velocity(*nb, geom[2], ps.u, ps.v, nf, self.nx, self.ny,
                                 self.mirror_normal, self.sign)
         u, v = ps.u.copy(), ps.v.copy()
         u[nf:] = us
@@ -181,7 +186,14 @@ class NoSlipWalls(_ExtrapolatedWalls):
     sign = -1.0
 
 
-WALL_SLIP = {"at_rest": WallsAtRest, "free": FreeSlipWalls, "no_slip": NoSlipWalls}
+def make_walls(wall_slip: str, scene, dx: float, ps):
+    """The wall-velocity term of ``wall_slip``."""
+    if wall_slip == "at_rest":
+        return WallsAtRest()
+    cls = FreeSlipWalls if wall_slip == "free" else NoSlipWalls
+    return cls(solid_normals(scene, dx, ps))
+
+
 
 
 # -- the PPE source (eq 7) ----------------------------------------------------------------

@@ -55,13 +55,13 @@ from mfisph.physics.terms import (
     PinnedLevel,
     PressureEquation,
     PressureGradient,
-    WALL_SLIP,
     ProjectedUpdate,
     WallGuard,
     WallsAtRest,
     body_force_step,
     density_timescale,
     make_source,
+    make_walls,
 )
 from mfisph.physics.turbulence import make_closure
 from mfisph.ppe.pressure import PressureSolver
@@ -165,7 +165,7 @@ class Model:
                         if len(scene.fluids) > 1 else NoInterfaces()),
             losses=Losses(ps, scene.domain(), scene.lost_volume_limit,
                           [f.name for f in scene.fluids], dx),
-            walls=WALL_SLIP[num.wall_slip]())
+            walls=make_walls(num.wall_slip, scene, dx, ps))
 
     @property
     def solver(self):
