@@ -5,7 +5,7 @@ import pytest
 from conftest import SCENES
 
 from mfisph import load_scene
-from mfisph.case.particles import build_particles, solid_cells
+from mfisph.case.particles import build_particles, solid_cells, solid_normals
 
 
 @pytest.mark.parametrize("dx", [0.02, 0.01])
@@ -32,3 +32,20 @@ def test_faces_lie_half_a_spacing_from_the_fluid_rows():
     x0, y0 = 0.705, 0.045
     assert not cells.contains(np.array([x0 - 0.4 * dx]), np.array([y0]))[0]
     assert cells.contains(np.array([x0 - 0.6 * dx]), np.array([y0]))[0]
+
+
+def test_solid_normals_point_out_of_the_walls():
+    """Flat walls have the exact axis normals, the ramp's staircase and the tank's corners
+    the diagonal; every normal is a unit vector."""
+    sc = load_scene(SCENES / "ramp_three_fluid.yaml")
+    ps = build_particles(sc, 0.02, 3)
+    nx, ny = solid_normals(sc, 0.02, ps)
+    x, y = ps.x[ps.nfluid:], ps.y[ps.nfluid:]
+    assert np.allclose(np.hypot(nx, ny), 1.0)
+    bed = (y < 0.0) & (x > 1.0) & (x < 2.0)
+    assert np.allclose(nx[bed], 0.0) and np.allclose(ny[bed], 1.0)
+    left = (x < 0.0) & (y > 0.3)
+    right = (x > 2.12) & (y > 0.3)
+    assert np.allclose(nx[left], 1.0) and np.allclose(nx[right], -1.0)
+    face = (np.abs(x + y - 0.75) < 0.03) & (y > 0.05) & (y < 0.2)  # the 45 degree ramp face
+    assert face.sum() > 5 and np.allclose(nx[face], ny[face], atol=0.3) and np.all(nx[face] > 0.4)
