@@ -194,8 +194,6 @@ def make_walls(wall_slip: str, scene, dx: float, ps):
     return cls(solid_normals(scene, dx, ps))
 
 
-
-
 # -- the PPE source (eq 7) ----------------------------------------------------------------
 
 

@@ -28,8 +28,9 @@ def run_work(run):
 
 
 def run_minutes(run):
-    """Runtime bound, minutes: ~5e4 particle-steps/s on one thread (measured at dx = 0.01
-    and 0.005 with the other core busy: 1.2-1.5e5), x3 margin."""
+    """Runtime bound, minutes: the expected particle-steps at 5e4 per second on one thread
+    (the pipeline's runs made 1.2-1.5e5 beside another run, half that in a slow sitting),
+    with a x3 margin."""
     return max(2, int(math.ceil(3 * run_work(run) * 1e6 / 5e4 / 60)))
 
 
