@@ -28,6 +28,7 @@ include: "workflow/rules/stress.smk"
 include: "workflow/rules/validate.smk"
 include: "workflow/rules/gallery.smk"
 include: "workflow/rules/projection.smk"
+include: "workflow/rules/budget.smk"
 
 
 rule all:

@@ -54,3 +54,6 @@ gallery:
   internal_seiche: [0.02]
   rayleigh_taylor: [0.04]
   three_layer_rest: [0.04]
+budget:  # the scene and the settling window of config.yaml's `budget:`
+  dx: [0.04, 0.02]
+  t_end: 0.4

@@ -78,3 +78,11 @@ gallery:
   internal_seiche: [0.01, 0.005]
   rayleigh_taylor: [0.02, 0.01]
   three_layer_rest: [0.02, 0.01]
+# `snakemake -j2 budget`: where the lock exchange's mechanical energy goes, from the per-step
+# energy budget (mfisph/studies/budget.py): the scene at each dx, SPS on, to t_end; the first
+# `settle` seconds are summed apart (the column settling onto its bed)
+budget:
+  scene: lock_exchange
+  dx: [0.02, 0.01, 0.005]
+  t_end: 1.0
+  settle: 0.1

@@ -111,6 +111,19 @@ def _projection(args):
     return 0
 
 
+def _budget(args):
+    from mfisph.studies import budget
+
+    for r in budget.summarise(args.runs, args.table, args.plot, args.settle):
+        stop = "" if r["finished"] else f", stopped at t = {r['t_end']:.2f} s: {r['failure']}"
+        print(f"{r['scene']} dx {r['dx']:g}: released {r['released_pe']:.2f} J/m; settling "
+              f"(0-{r['settle_s']:g} s) {r['settling']:+.2f}; after it: energy change "
+              f"{r['energy_change']:+.2f}, viscous + SPS {r['w_visc']:+.2f}, t_old "
+              f"{r['t_old']:+.2f}, t_new {r['t_new']:+.2f}, t_walls {r['t_walls']:+.2f}, "
+              f"w_p_other {r['w_p_other']:+.2f}, residual {r['residual']:+.3f} J/m{stop}")
+    return 0
+
+
 def _gallery(args):
     from mfisph.studies import gallery
 
@@ -211,6 +224,11 @@ def add_commands(sub):
                          _projection)
     pj.add_argument("--still", nargs="*", default=[],
                     help="scenes whose runs start at rest and should stay there")
+    pu = _table_and_plot(sub, "budget", "where the energy goes: the per-step budgets summed, "
+                         "table, plot", "trajectories, each with its <stem>.budget.csv beside it",
+                         _budget)
+    pu.add_argument("--settle", type=float, default=0.1,
+                    help="the first seconds, summed apart as the settling (default 0.1)")
     pg = _table_and_plot(sub, "gallery", "gallery runs against their references: table, "
                          "one figure per case", "gallery run outputs (finished or .partial)",
                          _gallery, plot=None)

@@ -18,6 +18,7 @@ SNAKEMAKE = [sys.executable, "-m", "snakemake"]
 @pytest.fixture(scope="module")
 def pipeline():
     proc = subprocess.run(SNAKEMAKE + ["-j2", "all", "validate", "gallery", "spread", "projection",
+                                       "budget",
                                        "--configfile", "config/ci.yaml"],
                           cwd=ROOT, capture_output=True, text=True, timeout=3000)
     assert proc.returncode == 0, proc.stderr[-3000:]
@@ -202,3 +203,36 @@ def test_products_of_all_runs_combine_and_positions_are_coordinates(pipeline):
     assert ds["front_x"].dims == ("run", "time")
     traj = xr.open_dataset(pipeline / "runs" / "le_dx0.04_on.nc")
     assert "x" in traj.coords and "y" in traj.coords and "x" in traj["u"].coords
+
+
+def test_budget_table_adds_up_to_the_frames_energy(pipeline):
+    """The budget target at CI resolution: one row per configured dx; the per-step energy
+    changes summed over the run equal the energy change its own output frames show (two
+    independent accounts of E = kinetic + potential); the work of the step's accelerations
+    closes the change to round-off (no shifting, no guard event at this resolution); the
+    settling of the first 0.1 s is a loss that shrinks as dx falls."""
+    import csv
+
+    import yaml
+
+    from mfisph.analysis.measures import energy_budget
+    from mfisph.io.trajectory import open_trajectory
+    from mfisph.studies.budget import budget_path, read_budget
+
+    with open(ROOT / "config" / "ci.yaml") as fh:
+        dxs = yaml.safe_load(fh)["budget"]["dx"]
+    with open(pipeline / "budget" / "budget.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert sorted(float(r["dx"]) for r in rows) == sorted(dxs)
+    for r in rows:
+        ds = open_trajectory(r["run"])
+        ek, ep, _ = energy_budget(ds)
+        frames = float(ek[-1] + ep[-1])
+        released = float(r["released_pe"])
+        steps = float(read_budget(budget_path(r["run"]))["energy_change"].sum())
+        assert abs(steps - frames) < 1e-6 * released, (steps, frames)
+        assert abs(float(r["residual"])) < 1e-9 * released
+    by_dx = sorted(rows, key=lambda r: -float(r["dx"]))
+    settling = [float(r["settling"]) for r in by_dx]
+    assert all(s < 0.0 for s in settling) and abs(settling[-1]) < abs(settling[0])
+    assert (pipeline / "budget" / "budget.png").stat().st_size > 5000

@@ -130,3 +130,8 @@ PRJ_CASES = {f"{scene}_dx{dx:g}_{proj}": (scene, dx, proj)
 # -- the gallery of standard scenes (config `gallery:` scene -> resolutions)
 GAL = config.get("gallery", {})
 GAL_CASES = {f"{scene}_dx{dx:g}": (scene, dx) for scene, dxs in GAL.items() for dx in dxs}
+
+
+# -- where the energy goes (the per-step budget)
+BUD = config.get("budget", {})
+BUD_CASES = {f"{BUD['scene']}_dx{dx:g}": dx for dx in BUD.get("dx", [])}

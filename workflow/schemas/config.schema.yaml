@@ -83,6 +83,14 @@ properties:
       t_end:
         type: object
         additionalProperties: {type: number, exclusiveMinimum: 0}
+  budget:
+    type: object
+    additionalProperties: false
+    properties:
+      scene: {type: string, pattern: "^[A-Za-z0-9_.-]+$"}
+      dx: {type: array, minItems: 1, items: {type: number, exclusiveMinimum: 0}}
+      t_end: {type: number, exclusiveMinimum: 0}
+      settle: {type: number, minimum: 0}
   figures:
     type: object
     required: [resolutions, reference, no_turbulence, ramp]
