@@ -152,6 +152,18 @@ class Numerics:
         (P_b - P_a). Default ``"local_symmetric"``: the plain symmetric form diverged at the
         bed of a 0.5 m deep tank; the difference form (as the renormalised forms of Bonet &
         Lok 1999 do) lets particles pair and leak through walls.
+    surface_gradient : str
+        The pressure gradient on free-surface particles (P = 0, paper 4.2) in the compact
+        projection. ``"renormalised"``: M^-1 sum_b V_b (P_b - P_a) grad_a W_ab with the moment
+        matrix M of their own support (:func:`~mfisph.physics.operators.renormalised_pressure_acceleration`),
+        exact for a linear pressure; a particle whose M has a smallest eigenvalue below 0.25
+        (a thin jet, spray) keeps the bulk form. ``"bulk"``: the ``pressure_gradient`` form
+        there too. On the half support of the surface every unrenormalised form gives half of
+        the vertical gradient (the lattice's top row has M = diag(0.74, 0.50)): with the
+        hydrostatic pressure the top row's pressure force is 0.62 g instead of g, so it sinks
+        0.2 dx into the second row within 0.06 s and the two ring against each other.
+        Default ``"renormalised"`` (measured in ``docs/results.md``). Closed boxes have no free
+        surface and are unaffected; the exact projection renormalises its surface rows always.
     position_update : str
         ``"central"``: r(t+dt) = r + (u + u(t+dt))/2 dt, the paper's eq 9; ``"projected"``:
         r(t+dt) = r + u(t+dt) dt, the positions whose density the PPE corrected.
@@ -316,6 +328,7 @@ class Numerics:
     wall_layers: int = 0
     projection: str = "compact"
     pressure_gradient: str = "local_symmetric"
+    surface_gradient: str = "renormalised"
     density_reinit: float = 0.02
     density_reinit_target: str = "moved"
     density_timescale: str = "body_force"
@@ -336,15 +349,17 @@ class Numerics:
         """Return a copy with ``changes`` applied (unknown names raise ``TypeError``)."""
         return dataclasses.replace(self, **changes)
 
-    def as_attrs(self, prefix: str = "numerics_") -> dict:
+    def as_attrs(self, prefix: str = "numerics_", free_surface: bool = True) -> dict:
         """The resolved parameters as flat NetCDF global attributes -- only those that act:
         a setting with no effect in this configuration is left out rather than claimed."""
+        off = self.inactive(free_surface)
         return {prefix + f.name: getattr(self, f.name) for f in fields(self)
-                if f.name not in self.inactive()}
+                if f.name not in off}
 
-    def inactive(self) -> set:
-        """Names of the settings that have no effect under the others."""
-        off = set()
+    def inactive(self, free_surface: bool = True) -> set:
+        """Names of the settings that have no effect under the others (and, with
+        ``free_surface`` False, in a closed box)."""
+        off = set() if free_surface else {"surface_gradient"}
         if self.ppe_source != "density":
             off.add("compression_only")
         else:
@@ -354,7 +369,7 @@ class Numerics:
         if self.projection == "exact":
             off.update({"ppe_solver", "ppe_rtol", "ppe_maxiter", "ppe_amg_theta",
                         "ppe_rebuild_every", "pressure_gradient", "pressure_floor",
-                        "wall_density"})
+                        "wall_density", "surface_gradient"})
         elif self.ppe_solver != "amg":
             off.update({"ppe_rebuild_every", "ppe_rtol", "ppe_maxiter", "ppe_amg_theta"})
         return off
@@ -369,6 +384,7 @@ CHOICES = {
     "position_update": ("central", "projected"),
     "projection": ("compact", "exact"),
     "pressure_gradient": ("local_symmetric", "volume_symmetric", "difference"),
+    "surface_gradient": ("renormalised", "bulk"),
     "pressure_floor": ("everywhere", "near_surface", "none"),
     "wall_surface": ("fill", "dry"),
     "wall_density": ("integrated", "rest", "summed"),

@@ -240,6 +240,52 @@ def pressure_acceleration(offsets, nbr, rx, ry, dwr, vol, rho, p, nfluid, symmet
 
 
 @njit(cache=True, parallel=True)
+def renormalised_pressure_acceleration(offsets, nbr, rx, ry, dwr, vol, rho, p, selected,
+                                       min_eigenvalue):
+    """-(1/rho) grad P by the renormalised difference form on the ``selected`` particles, m/s^2.
+
+    grad P_a = M_a^-1 sum_b V_b (P_b - P_a) grad_a W_ab with the moment matrix
+    M_a = sum_b V_b (r_b - r_a) x grad_a W_ab (Bonet & Lok 1999; symmetric, as grad W is along
+    r), which is exact for a linear pressure on any support. On a free-surface particle the
+    support is cut in half: the lattice's top row has M = diag(0.74, 0.50), so the plain forms
+    give it half of the vertical gradient (the pressure force is rho g / 2 where rho g
+    balances gravity) and the top row sinks into the second. Returns (ax, ay, done) over
+    ``selected.shape[0]`` particles; ``done`` is False where a particle is not selected or
+    where M's smallest eigenvalue is below ``min_eigenvalue`` (a thin jet or a lone particle,
+    whose M^-1 would multiply the noise), and ax, ay are 0 there.
+    """
+    n = selected.shape[0]
+    ax = np.zeros(n)
+    ay = np.zeros(n)
+    done = np.zeros(n, dtype=np.bool_)
+    for a in prange(n):
+        if not selected[a]:
+            continue
+        gx = 0.0
+        gy = 0.0
+        mxx = 0.0
+        mxy = 0.0
+        myy = 0.0
+        for k in range(offsets[a], offsets[a + 1]):
+            f = vol[nbr[k]] * dwr[k]
+            dp = p[nbr[k]] - p[a]
+            gx += f * dp * rx[k]
+            gy += f * dp * ry[k]
+            mxx -= f * rx[k] * rx[k]
+            mxy -= f * rx[k] * ry[k]
+            myy -= f * ry[k] * ry[k]
+        half = 0.5 * (mxx + myy)
+        lam = half - np.sqrt(0.25 * (mxx - myy) ** 2 + mxy * mxy)
+        if lam < min_eigenvalue:
+            continue
+        det = mxx * myy - mxy * mxy
+        ax[a] = -(myy * gx - mxy * gy) / (det * rho[a])
+        ay[a] = -(mxx * gy - mxy * gx) / (det * rho[a])
+        done[a] = True
+    return ax, ay, done
+
+
+@njit(cache=True, parallel=True)
 def velocity_divergence(offsets, nbr, rx, ry, dwr, vol, u, v):
     """div u_a = sum_b V_b (u_b - u_a) . grad_a W_ab, 1/s, for every particle (walls: u = 0)."""
     n = offsets.shape[0] - 1

@@ -33,6 +33,7 @@ from mfisph.physics.operators import (
     highest_fluid_neighbour,
     number_density_gradient,
     pressure_acceleration,
+    renormalised_pressure_acceleration,
     shifting_displacement,
     solid_velocity,
     velocity_divergence,
@@ -452,17 +453,33 @@ FLOORS = {"everywhere": ClampEverywhere, "near_surface": ClampNearSurface, "none
 
 class PressureGradient:
     """-(1/rho) grad P of the correction step (eq 8, 11) in the form ``pressure_gradient``
-    names (:func:`~mfisph.physics.operators.pressure_acceleration`)."""
+    names (:func:`~mfisph.physics.operators.pressure_acceleration`); with ``renormalise_surface``
+    (``surface_gradient = renormalised`` in a free-surface scene) the free-surface particles take
+    the renormalised difference form instead
+    (:func:`~mfisph.physics.operators.renormalised_pressure_acceleration`), exact for a linear
+    pressure on their half support, where the other forms give half of it."""
 
     FORMS = {"local_symmetric": (True, True), "volume_symmetric": (True, False),
              "difference": (False, False)}
+    MIN_EIGENVALUE = 0.25
+    """A surface particle whose moment matrix has a smallest eigenvalue below this keeps the
+    bulk form (the lattice's top row has 0.50, a wall corner of the surface 0.58)."""
 
-    def __init__(self, form: str):
+    def __init__(self, form: str, renormalise_surface: bool = False):
         self.symmetric, self.local_base = self.FORMS[form]
+        self.renormalise_surface = renormalise_surface
 
-    def acceleration(self, ps, nb, geom):
-        return pressure_acceleration(*nb, *geom[:2], geom[3], ps.vol, ps.rho, ps.p,
-                                     ps.nfluid, self.symmetric, self.local_base)
+    def acceleration(self, ps, nb, geom, surface):
+        nf = ps.nfluid
+        ax, ay = pressure_acceleration(*nb, *geom[:2], geom[3], ps.vol, ps.rho, ps.p,
+                                       nf, self.symmetric, self.local_base)
+        if self.renormalise_surface:
+            rx, ry, done = renormalised_pressure_acceleration(
+                *nb, *geom[:2], geom[3], ps.vol, ps.rho, ps.p, surface[:nf],
+                self.MIN_EIGENVALUE)
+            ax = np.where(done, rx, ax)
+            ay = np.where(done, ry, ay)
+        return ax, ay
 
 
 class CompactProjection:
@@ -492,8 +509,8 @@ class CompactProjection:
         timers["ppe_solve"] += time.perf_counter() - t1
         return sol
 
-    def acceleration(self, ps, nb, geom):
-        return self.gradient.acceleration(ps, nb, geom)
+    def acceleration(self, ps, nb, geom, surface):
+        return self.gradient.acceleration(ps, nb, geom, surface)
 
     def state_dict(self) -> dict:
         return {**self.ppe.state_dict(), **self.floor.state_dict()}
@@ -522,7 +539,8 @@ class ExactProjection:
         timers["ppe_solve"] += time.perf_counter() - t0
         return sol
 
-    def acceleration(self, ps, nb, geom):
+    def acceleration(self, ps, nb, geom, surface):
+        """The gradient the solve inverted (its surface rows are renormalised already)."""
         return self.exact.acceleration(ps)
 
     def state_dict(self) -> dict:

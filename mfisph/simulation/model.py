@@ -157,7 +157,11 @@ class Model:
                                 num.ppe_solver, num.ppe_rtol, num.ppe_maxiter,
                                 num.ppe_rebuild_every, num.ppe_amg_theta)),
                             FLOORS[num.pressure_floor](ps.kind != KIND_DUMMY),
-                            PressureGradient(num.pressure_gradient), surface.gauge)),
+                            PressureGradient(num.pressure_gradient,
+                                             renormalise_surface=(
+                                                 scene.free_surface
+                                                 and num.surface_gradient == "renormalised")),
+                            surface.gauge)),
             position=CentralUpdate() if num.position_update == "central" else ProjectedUpdate(),
             shifting=FickianShifting(num.shifting, h) if num.shifting > 0.0 else NoShifting(),
             guard=WallGuard(solid_cells(scene, dx)) if num.wall_guard else NoWallGuard(),
@@ -196,7 +200,7 @@ class Model:
         n_star, mixed, surface = self.densities(nb, geom)
         sol = self.solve_pressure(nb, geom, n_star, surface, dt)
         self.budget.projected(self, start, nb, geom, surface)
-        self.correct(nb, geom, dt)
+        self.correct(nb, geom, surface, dt)
         self.move(nb, geom, start, n_star, surface, dt)
         self.budget.moved(self, dt)
         self.diagnose(diag, n_star, mixed, surface)
@@ -262,11 +266,11 @@ class Model:
         return self.projection.pressure(ps, nb, geom, surface, source, self.steps_done,
                                         self.timers)
 
-    def correct(self, nb, geom, dt):
+    def correct(self, nb, geom, surface, dt):
         """u(t+dt) = u* - (grad P / rho) dt at r* (eq 8, 11)."""
         ps = self.particles
         t0 = time.perf_counter()
-        pax, pay = self.projection.acceleration(ps, nb, geom)
+        pax, pay = self.projection.acceleration(ps, nb, geom, surface)
         ps.u[:ps.nfluid] += pax * dt
         ps.v[:ps.nfluid] += pay * dt
         self.timers["correction"] += time.perf_counter() - t0

@@ -102,7 +102,7 @@ def run_attrs(model: Model) -> dict:
         "n_wall_particles": model.particles.nwall,
         "n_dummy_particles": model.particles.ndummy,
     }
-    attrs.update(model.numerics.as_attrs())
+    attrs.update(model.numerics.as_attrs(free_surface=sc.free_surface))
     return attrs
 
 

@@ -369,3 +369,55 @@ def test_free_slip_moves_the_eddy_viscosity_off_the_walls():
         _, _, nu_t = closure.acceleration(ps, nb, geom, uw, vw)
         bed = _bed_row(ps)
         assert (nu_t[bed].min() > 1e-5) if strained else (nu_t[bed].max() < 1e-12)
+
+
+def test_surface_gradient_resolves_from_the_scene():
+    assert model().projection.gradient.renormalise_surface
+    assert not model(surface_gradient="bulk").projection.gradient.renormalise_surface
+    closed = model("lock_exchange_lid")
+    assert not closed.scene.free_surface
+    assert not closed.projection.gradient.renormalise_surface
+    num = closed.numerics
+    assert "numerics_surface_gradient" not in num.as_attrs(free_surface=False)
+    assert num.as_attrs()["numerics_surface_gradient"] == "renormalised"
+
+
+def test_the_renormalised_surface_gradient_is_exact_for_a_linear_pressure():
+    # the still tank's starting lattice with P = rho g (H - y) + 40 x on every particle: the
+    # free-surface particles get -grad P / rho exactly; the plain forms give them about half of
+    # the vertical gradient (their support is cut by the surface); the rest is the bulk form
+    rho, g, cx = 1000.0, 9.81, 40.0
+    m = model("still_tank", dx=0.02)
+    bulk = model("still_tank", dx=0.02, surface_gradient="bulk")
+    ps = m.particles
+    nf = ps.nfluid
+    nb, geom = m.locate("neighbours")
+    _, _, surface = m.densities(nb, geom)
+    top = surface[:nf]
+    assert top.sum() == 25 and np.all(ps.y[:nf][top] > 0.18)  # the top row, 0.5 m / dx
+    ps.p[:] = rho * g * (0.2 - ps.y) + cx * ps.x
+    ax, ay = m.projection.acceleration(ps, nb, geom, surface)
+    bx, by = bulk.projection.acceleration(ps, nb, geom, surface)
+    np.testing.assert_allclose(ax[top], -cx / rho, rtol=1e-9)
+    np.testing.assert_allclose(ay[top], g, rtol=1e-9)
+    mid = top & (ps.x[:nf] > 0.1) & (ps.x[:nf] < 0.4)  # away from the side walls' corners
+    assert np.all((by[mid] > 0.4 * g) & (by[mid] < 0.7 * g))
+    assert np.array_equal(ax[~top], bx[~top]) and np.array_equal(ay[~top], by[~top])
+
+
+def test_a_surface_particle_with_a_thin_support_keeps_the_bulk_gradient():
+    # a lone pair of particles: the moment matrix is singular across the pair, so the
+    # renormalised form would divide by zero; the bulk form stays
+    from mfisph.physics.operators import pressure_acceleration, renormalised_pressure_acceleration
+
+    offsets = np.array([0, 1, 2])
+    nbr = np.array([1, 0])
+    rx = np.array([-0.01, 0.01])
+    ry = np.zeros(2)
+    dwr = np.full(2, -1.0e6)
+    vol, rho, p = np.full(2, 1e-4), np.full(2, 1000.0), np.array([10.0, 20.0])
+    ax, ay, done = renormalised_pressure_acceleration(offsets, nbr, rx, ry, dwr, vol, rho, p,
+                                                      np.ones(2, dtype=bool), 0.25)
+    assert not done.any() and np.all(ax == 0.0)
+    bx, _ = pressure_acceleration(offsets, nbr, rx, ry, dwr, vol, rho, p, 2, True, True)
+    assert np.all(np.isfinite(bx))

@@ -92,7 +92,7 @@ def test_the_corrected_velocity_meets_the_source_to_round_off():
     src = m.surface.compatible(m.source.rhs(ps, nb, geom, n_star, dt), ps)
     u_star, v_star = ps.u.copy(), ps.v.copy()
     m.solve_pressure(nb, geom, n_star, surface, dt)
-    m.correct(nb, geom, dt)
+    m.correct(nb, geom, surface, dt)
     nf = ps.nfluid
 
     def div(u, v):
