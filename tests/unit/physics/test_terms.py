@@ -372,14 +372,15 @@ def test_free_slip_moves_the_eddy_viscosity_off_the_walls():
 
 
 def test_surface_gradient_resolves_from_the_scene():
-    assert model().projection.gradient.renormalise_surface
-    assert not model(surface_gradient="bulk").projection.gradient.renormalise_surface
-    closed = model("lock_exchange_lid")
+    assert not model().projection.gradient.renormalise_surface
+    assert model(surface_gradient="renormalised").projection.gradient.renormalise_surface
+    closed = model("lock_exchange_lid", surface_gradient="renormalised")
     assert not closed.scene.free_surface
     assert not closed.projection.gradient.renormalise_surface
     num = closed.numerics
     assert "numerics_surface_gradient" not in num.as_attrs(free_surface=False)
     assert num.as_attrs()["numerics_surface_gradient"] == "renormalised"
+    assert model().numerics.as_attrs()["numerics_surface_gradient"] == "bulk"
 
 
 def test_the_renormalised_surface_gradient_is_exact_for_a_linear_pressure():
@@ -387,8 +388,8 @@ def test_the_renormalised_surface_gradient_is_exact_for_a_linear_pressure():
     # free-surface particles get -grad P / rho exactly; the plain forms give them about half of
     # the vertical gradient (their support is cut by the surface); the rest is the bulk form
     rho, g, cx = 1000.0, 9.81, 40.0
-    m = model("still_tank", dx=0.02)
-    bulk = model("still_tank", dx=0.02, surface_gradient="bulk")
+    m = model("still_tank", dx=0.02, surface_gradient="renormalised")
+    bulk = model("still_tank", dx=0.02)
     ps = m.particles
     nf = ps.nfluid
     nb, geom = m.locate("neighbours")
