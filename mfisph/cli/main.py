@@ -164,6 +164,16 @@ def cmd_info(args):
     return 0
 
 
+def cmd_warm_up(args):
+    from mfisph.simulation.warmup import warm_up
+
+    report = warm_up(args.part)
+    if args.report:
+        _write_status(args.report, report)
+    print(f"mfisph: {args.part} kernels ready in {report['seconds']:.1f} s", file=sys.stderr)
+    return 0
+
+
 def build_parser():
     p = argparse.ArgumentParser(prog="mfisph", description=__doc__.splitlines()[0])
     p.add_argument("--debug", action="store_true", help="show tracebacks")
@@ -176,6 +186,12 @@ def build_parser():
     pi = sub.add_parser("info", help="particle counts of a scene at a given dx")
     pi.add_argument("scene")
     pi.add_argument("--dx", type=float)
+    pw = sub.add_parser("warm-up", help="compile one half of the step's Numba kernels into the "
+                                        "cache (run both halves side by side before the runs)")
+    pw.add_argument("part", choices=("solver", "step"),
+                    help="solver: the AMG-BiCGSTAB; step: every other kernel of a default step")
+    pw.add_argument("--report", metavar="JSON",
+                    help="also write the part and the seconds it took here")
     from mfisph.cli import analyse
 
     analyse.add_commands(sub)
@@ -185,7 +201,7 @@ def build_parser():
 def main(argv=None):
     parser = build_parser()
     args = parser.parse_args(argv)
-    handlers = {"run": cmd_run, "info": cmd_info}
+    handlers = {"run": cmd_run, "info": cmd_info, "warm-up": cmd_warm_up}
     handler = handlers.get(args.command) or getattr(args, "handler", None)
     try:
         return handler(args)

@@ -135,3 +135,10 @@ GAL_CASES = {f"{scene}_dx{dx:g}": (scene, dx) for scene, dxs in GAL.items() for 
 # -- where the energy goes (the per-step budget)
 BUD = config.get("budget", {})
 BUD_CASES = {f"{BUD['scene']}_dx{dx:g}": dx for dx in BUD.get("dx", [])}
+
+
+# Numba's cache filled once, in two halves side by side (`mfisph warm-up`), before any run:
+# otherwise the first two runs both compile every kernel (~34 s each). `ancient`: a warm-up
+# report rewritten later does not make the runs that used it out of date.
+WARM_UP = ancient(expand(f"{RES}/warm_up/{{part}}.json", part=["solver", "step"]))
+

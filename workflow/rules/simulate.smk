@@ -8,6 +8,7 @@ rule simulate:
         "../envs/mfisph.yaml"
     input:
         scene=scene_of,
+        kernels=WARM_UP,
     output:
         f"{RES}/runs/{{run}}.nc",
     log:
@@ -28,3 +29,21 @@ rule simulate:
         "NUMBA_NUM_THREADS={threads} mfisph run {input.scene} --dx {params.dx} "
         "--turbulence {params.turbulence} {params.t_end} --out {output} "
         "--progress on 2> {log}"
+
+
+rule warm_up:
+    """One half of the step's Numba kernels compiled into the cache, so that the two halves
+    run side by side and no run compiles them (mfisph.simulation.warmup)."""
+    conda:
+        "../envs/mfisph.yaml"
+    output:
+        f"{RES}/warm_up/{{part}}.json",
+    log:
+        f"{RES}/logs/warm_up/{{part}}.log",
+    wildcard_constraints:
+        part="solver|step",
+    threads: 1
+    priority: 1000000
+    shell:
+        "NUMBA_NUM_THREADS={threads} mfisph warm-up {wildcards.part} --report {output} 2> {log}"
+

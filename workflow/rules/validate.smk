@@ -7,6 +7,7 @@ rule validate_run:
         "../envs/mfisph.yaml"
     input:
         scene=lambda w: f"config/scenes/{VAL_CASES[w.case][0]}.yaml",
+        kernels=WARM_UP,
     output:
         f"{RES}/validate/{{case}}.nc",
     log:
@@ -46,6 +47,7 @@ rule spread_run:
         "../envs/mfisph.yaml"
     input:
         scene=lambda w: f"config/scenes/{SPR_CASES[w.case][0]}.yaml",
+        kernels=WARM_UP,
     output:
         f"{RES}/spread/{{case}}.nc",
     log:
