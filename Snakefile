@@ -33,6 +33,7 @@ include: "workflow/rules/budget.smk"
 
 rule all:
     input:
+        WARM_UP,
         figures_all(),
         expand(f"{RES}/front/{{run}}.nc", run=RUNS),
         expand(f"{RES}/energy/{{run}}.nc", run=RUNS),

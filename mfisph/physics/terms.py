@@ -474,11 +474,11 @@ class PressureGradient:
         ax, ay = pressure_acceleration(*nb, *geom[:2], geom[3], ps.vol, ps.rho, ps.p,
                                        nf, self.symmetric, self.local_base)
         if self.renormalise_surface:
-            rx, ry, done = renormalised_pressure_acceleration(
+            sx, sy, done = renormalised_pressure_acceleration(
                 *nb, *geom[:2], geom[3], ps.vol, ps.rho, ps.p, surface[:nf],
                 self.MIN_EIGENVALUE)
-            ax = np.where(done, rx, ax)
-            ay = np.where(done, ry, ay)
+            ax = np.where(done, sx, ax)
+            ay = np.where(done, sy, ay)
         return ax, ay
 
 

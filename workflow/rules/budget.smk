@@ -8,7 +8,6 @@ rule budget_run:
         "../envs/mfisph.yaml"
     input:
         scene=lambda w: f"config/scenes/{BUD['scene']}.yaml",
-        kernels=WARM_UP,
     output:
         traj=f"{RES}/budget/{{name}}.nc",
         budget=f"{RES}/budget/{{name}}.budget.csv",

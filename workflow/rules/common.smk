@@ -137,8 +137,8 @@ BUD = config.get("budget", {})
 BUD_CASES = {f"{BUD['scene']}_dx{dx:g}": dx for dx in BUD.get("dx", [])}
 
 
-# Numba's cache filled once, in two halves side by side (`mfisph warm-up`), before any run:
-# otherwise the first two runs both compile every kernel (~34 s each). `ancient`: a warm-up
-# report rewritten later does not make the runs that used it out of date.
-WARM_UP = ancient(expand(f"{RES}/warm_up/{{part}}.json", part=["solver", "step"]))
-
+# Numba's cache filled once, in two halves side by side (`mfisph warm-up`), before the runs:
+# otherwise the first two runs both compile every kernel (~28-34 s each). A target of `all`,
+# not an input of the runs, so that a warm-up redone (or first added to a result folder made
+# without it) never makes a run out of date; its priority puts it first.
+WARM_UP = expand(f"{RES}/warm_up/{{part}}.json", part=["solver", "step"])

@@ -10,7 +10,6 @@ rule gallery_run:
         "../envs/mfisph.yaml"
     input:
         scene=lambda w: f"config/scenes/{GAL_CASES[w.case][0]}.yaml",
-        kernels=WARM_UP,
     output:
         f"{RES}/gallery/{{case}}.status.json",
     log:

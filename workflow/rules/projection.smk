@@ -9,7 +9,6 @@ rule projection_run:
         "../envs/mfisph.yaml"
     input:
         scene=lambda w: f"config/scenes/{PRJ_CASES[w.case][0]}.yaml",
-        kernels=WARM_UP,
     output:
         f"{RES}/projection/{{case}}.status.json",
     log:

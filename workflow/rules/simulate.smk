@@ -8,7 +8,6 @@ rule simulate:
         "../envs/mfisph.yaml"
     input:
         scene=scene_of,
-        kernels=WARM_UP,
     output:
         f"{RES}/runs/{{run}}.nc",
     log:
@@ -32,8 +31,9 @@ rule simulate:
 
 
 rule warm_up:
-    """One half of the step's Numba kernels compiled into the cache, so that the two halves
-    run side by side and no run compiles them (mfisph.simulation.warmup)."""
+    """One half of the step's Numba kernels compiled into the cache, the two halves side by
+    side before the runs, which then load them (mfisph.simulation.warmup; options off the
+    default path still compile in their first run)."""
     conda:
         "../envs/mfisph.yaml"
     output:

@@ -6,7 +6,6 @@ rule stress_run:
         "../envs/mfisph.yaml"
     input:
         scene=lambda w: f"config/scenes/{CASES[w.case][0]}.yaml",
-        kernels=WARM_UP,
     output:
         f"{RES}/stress/{{case}}.status.json",
     log:

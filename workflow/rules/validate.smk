@@ -7,7 +7,6 @@ rule validate_run:
         "../envs/mfisph.yaml"
     input:
         scene=lambda w: f"config/scenes/{VAL_CASES[w.case][0]}.yaml",
-        kernels=WARM_UP,
     output:
         f"{RES}/validate/{{case}}.nc",
     log:
@@ -47,7 +46,6 @@ rule spread_run:
         "../envs/mfisph.yaml"
     input:
         scene=lambda w: f"config/scenes/{SPR_CASES[w.case][0]}.yaml",
-        kernels=WARM_UP,
     output:
         f"{RES}/spread/{{case}}.nc",
     log:

@@ -1,5 +1,5 @@
-"""mfisph.simulation.warmup: the two halves fill Numba's cache, so that a default run
-afterwards compiles nothing."""
+"""mfisph.simulation.warmup: the two halves fill Numba's cache, so that a default run of the
+lock exchange afterwards compiles nothing."""
 
 import json
 import os
@@ -7,19 +7,20 @@ import subprocess
 import sys
 
 import pytest
+from conftest import SCENES
 
 from mfisph.simulation.warmup import PARTS, warm_up
 
-# a default two-fluid run with SPS and the AMG solver, then every kernel of the package that
-# it used: a cache miss means the kernel was compiled in this process
+# the paper's lock exchange with SPS and every default (the AMG solver), a few steps at
+# dx = 0.04, then every kernel of the package it used: a cache miss means the kernel was
+# compiled in this process
 _RUN_AND_COUNT = """
 import json, sys
-from importlib import import_module
 from numba.core.registry import CPUDispatcher
-from mfisph.simulation.warmup import _SCENE
-from mfisph.case.scene import scene_from_dict
+from mfisph import load_scene
 from mfisph.simulation.model import Model
-m = Model.from_scene(scene_from_dict(_SCENE, "<test>"))
+scene = load_scene(sys.argv[1]).with_run_options(dx=0.04, turbulence="on")
+m = Model.from_scene(scene)
 for _ in range(3):
     m.step(m.time_step(1.0)[0])
 used, missed = [], []
@@ -46,11 +47,13 @@ def test_both_halves_leave_nothing_for_a_default_run_to_compile(tmp_path):
                               env=_env(cache), stderr=subprocess.PIPE, text=True)
              for part in PARTS]  # side by side, as the pipeline runs them
     for p in procs:
-        assert p.wait(timeout=900) == 0, p.stderr.read()
+        _, err = p.communicate(timeout=900)
+        assert p.returncode == 0, err
     for part in PARTS:
         report = json.loads((tmp_path / f"{part}.json").read_text())
         assert report["part"] == part and report["seconds"] > 0
-    out = subprocess.run([sys.executable, "-c", _RUN_AND_COUNT], env=_env(cache),
+    out = subprocess.run([sys.executable, "-c", _RUN_AND_COUNT,
+                          str(SCENES / "lock_exchange.yaml")], env=_env(cache),
                          capture_output=True, text=True, timeout=900)
     assert out.returncode == 0, out.stderr[-2000:]
     counts = json.loads(out.stdout.strip().splitlines()[-1])
