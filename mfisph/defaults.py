@@ -154,25 +154,24 @@ class Numerics:
         Lok 1999 do) lets particles pair and leak through walls.
     surface_gradient : str
         The pressure gradient on free-surface particles (P = 0, paper 4.2) in the compact
-        projection. ``"bulk"``: the ``pressure_gradient`` form there too. ``"renormalised"``:
-        M^-1 sum_b V_b (P_b - P_a) grad_a W_ab with the moment matrix M of the particle's own
-        support (:func:`~mfisph.physics.operators.renormalised_pressure_acceleration`), exact
-        for a linear pressure; a particle whose M has a smallest eigenvalue below 0.25 (a thin
-        jet, spray) keeps the bulk form. On the half support of the surface the bulk forms give
-        half of the vertical gradient (the lattice's top row has M = diag(0.74, 0.50); with
-        P_a = 0 and P_b >= 0 the three forms are the same sum there): the top row's pressure
-        force is 0.51 g with the hydrostatic pressure, 0.54 g in the first solve, so it sinks
-        0.2 dx into the second row within 0.06 s and the two ring against each other.
-        Default ``"bulk"``: ``"renormalised"`` holds the surface in the first seconds (still
-        tank at dx = 0.01: kinetic energy 7x lower at 0.1 s, peak speed over the first 2 s
-        0.068 against 0.102 m/s; deep clamps in the lock exchange to 2.155 s in 6 / 1 / 38 steps at dx = 0.02 /
-        0.01 / 0.005 against 27 / 45 / 194; standing-wave damping 4.6 / 2.4 % per half period
-        against 6.4 / 3.0), but the surface particles then slide and hop, unrestrained by the
-        row beneath (still tank peak 0.179 against 0.075 m/s at 5 s; the 20 s stratified tank
-        0.32 against 0.12 m/s at the end) and the internal seiche damps 20.1 / 8.2 % per half
-        period at dx = 0.01 / 0.005 (15.8 / 7.6) (``docs/results.md``). Closed boxes have no
-        free surface and are unaffected; the exact projection has renormalised surface rows of
-        its own (:mod:`mfisph.ppe.projection`).
+        projection. ``"bulk"``: the ``pressure_gradient`` form there too. ``"renormalised"``: M^-1
+        sum_b V_b (P_b - P_a) grad_a W_ab with the moment matrix M of the particle's own support
+        (:func:`~mfisph.physics.operators.renormalised_pressure_acceleration`), exact for a linear
+        pressure; a particle whose M has a smallest eigenvalue below 0.25 (a thin jet, spray) keeps
+        the bulk form. On the half support of the surface the bulk forms give half of the vertical
+        gradient (the lattice's top row has M = diag(0.74, 0.50); with P_a = 0 and P_b >= 0 the
+        three forms are the same sum there): the top row's pressure force is 0.51 g with the
+        hydrostatic pressure, 0.54 g in the first solve, so it sinks 0.2 dx into the second row
+        within 0.06 s and the two ring against each other. Default ``"bulk"``: ``"renormalised"``
+        holds the surface in the first seconds (still tank at dx = 0.01: kinetic energy 7x lower at
+        0.1 s, peak speed over the first 2 s 0.068 against 0.102 m/s; deep clamps in the lock
+        exchange to 2.155 s in 6 / 1 / 38 steps at dx = 0.02 / 0.01 / 0.005 against 27 / 45 / 194;
+        standing-wave damping 4.6 / 2.4 % per half period against 6.4 / 3.0), but the surface
+        particles then slide and hop, unrestrained by the row beneath (still tank peak 0.179 against
+        0.075 m/s at 5 s; the 20 s stratified tank 0.32 against 0.12 m/s at the end) and the
+        internal seiche damps 20.1 / 8.2 % per half period at dx = 0.01 / 0.005 (15.8 / 7.6)
+        (``docs/results.md``). Closed boxes have no free surface and are unaffected; the exact
+        projection has renormalised surface rows of its own (:mod:`mfisph.ppe.projection`).
     position_update : str
         ``"central"``: r(t+dt) = r + (u + u(t+dt))/2 dt, the paper's eq 9; ``"projected"``:
         r(t+dt) = r + u(t+dt) dt, the positions whose density the PPE corrected.
