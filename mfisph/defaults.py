@@ -166,10 +166,10 @@ class Numerics:
         holds the surface in the first seconds (still tank at dx = 0.01: kinetic energy 7x lower at
         0.1 s, peak speed over the first 2 s 0.068 against 0.102 m/s; deep clamps in the lock
         exchange to 2.155 s in 6 / 1 / 38 steps at dx = 0.02 / 0.01 / 0.005 against 27 / 45 / 194;
-        standing-wave damping 4.6 / 2.4 % per half period against 6.4 / 3.0), but the surface
+        standing-wave damping 4.6 / 2.4 % per half period against 6.4 / 3.2), but the surface
         particles then slide and hop, unrestrained by the row beneath (still tank peak 0.179 against
         0.075 m/s at 5 s; the 20 s stratified tank 0.32 against 0.12 m/s at the end) and the
-        internal seiche damps 20.1 / 8.2 % per half period at dx = 0.01 / 0.005 (15.8 / 7.6)
+        internal seiche damps 20.1 / 8.2 % per half period at dx = 0.01 / 0.005 (13.5 / 7.8)
         (``docs/results.md``). Closed boxes have no free surface and are unaffected; the exact
         projection has renormalised surface rows of its own (:mod:`mfisph.ppe.projection`).
     position_update : str
