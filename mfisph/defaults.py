@@ -164,7 +164,7 @@ class Numerics:
         hydrostatic pressure, 0.54 g in the first solve, so it sinks 0.2 dx into the second row
         within 0.06 s and the two ring against each other. Default ``"bulk"``: ``"renormalised"``
         holds the surface in the first seconds (still tank at dx = 0.01: kinetic energy 7x lower at
-        0.1 s, peak speed over the first 2 s 0.068 against 0.102 m/s; deep clamps in the lock
+        0.1 s, peak speed over the first 2 s 0.071 against 0.139 m/s; deep clamps in the lock
         exchange to 2.155 s in 6 / 1 / 38 steps at dx = 0.02 / 0.01 / 0.005 against 27 / 45 / 194;
         standing-wave damping 4.6 / 2.4 % per half period against 6.4 / 3.2), but the surface
         particles then slide and hop, unrestrained by the row beneath (still tank peak 0.179 against
