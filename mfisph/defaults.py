@@ -332,6 +332,7 @@ class Numerics:
     ppe_rtol: float = 1e-6
     ppe_maxiter: int = 200
     ppe_amg_theta: float = 0.1
+    ppe_amg_prolongation: str = "filtered"
     ppe_rebuild_every: int = 20
     wall_layers: int = 0
     projection: str = "compact"
@@ -376,16 +377,19 @@ class Numerics:
             off.add("density_reinit_target")
         if self.projection == "exact":
             off.update({"ppe_solver", "ppe_rtol", "ppe_maxiter", "ppe_amg_theta",
+                        "ppe_amg_prolongation",
                         "ppe_rebuild_every", "pressure_gradient", "pressure_floor",
                         "wall_density", "surface_gradient"})
         elif self.ppe_solver != "amg":
-            off.update({"ppe_rebuild_every", "ppe_rtol", "ppe_maxiter", "ppe_amg_theta"})
+            off.update({"ppe_rebuild_every", "ppe_rtol", "ppe_maxiter", "ppe_amg_theta",
+                        "ppe_amg_prolongation"})
         return off
 
 
 CHOICES = {
     "kernel": ("wendland_c2", "cubic_spline"),
     "ppe_solver": ("amg", "direct"),
+    "ppe_amg_prolongation": ("filtered", "full"),
     "ppe_source": ("continuity", "density"),
     "density_reinit_target": ("predicted", "moved"),
     "density_timescale": ("step", "body_force"),

@@ -309,11 +309,11 @@ _IMPROVE = ("block_gauss_seidel", {"sweep": "symmetric", "iterations": 4})
 symmetric Gauss-Seidel sweeps on A B = 0 from B = 1."""
 
 
-def _jacobi_smoothed(A, T, omega):
+def _jacobi_smoothed(A, T, omega, update_only=False):
     """P = (I - omega D^-1 A) T with D_i = sum_j |A_ij| (pyamg's 'local' weighting, the
     Gershgorin bound of each row instead of a global spectral-radius estimate from random
     vectors: cheaper, +0.8 iterations per solve, and no random numbers, so the set-up is
-    deterministic without seeding)."""
+    deterministic without seeding). ``update_only``: return omega D^-1 A T instead."""
     d = abs(A) @ np.ones(A.shape[0])
     dinv = np.zeros_like(d)
     nz = d != 0
@@ -321,15 +321,42 @@ def _jacobi_smoothed(A, T, omega):
     S = sp.csr_matrix(A, copy=True)
     S.data *= np.repeat(dinv, np.diff(S.indptr))
     S.data *= omega
+    if update_only:
+        return S @ T
     return (T - S @ T).tocsr()
 
 
+def _filtered_jacobi_smoothed(A, C, T, B, omega):
+    """Filtered prolongation smoothing (pyamg's ``filter_entries``): P = T - U with
+    U = omega D^-1 A_C T, where A_C keeps only the entries of A on the strength pattern
+    ``C`` (weak couplings dropped, diagonal kept) and D_i = sum_j |A_C,ij| ('local'
+    weighting, as :func:`_jacobi_smoothed`); each row of U is then projected so that
+    U B = 0 for the coarse candidate ``B`` (n_coarse x 1), so that P still interpolates
+    the near-nullspace exactly (P B = T B). Dropping the weak couplings keeps P's
+    stencil, and with it the Galerkin coarse operators, narrow: on the PPE of the dx = 0.005
+    lock exchange the operator complexity falls from 1.56 to 1.17."""
+    pattern = sp.csr_matrix((np.ones(C.nnz), C.indices, C.indptr), shape=C.shape)
+    AC = A.multiply(pattern).tocsr()
+    AC.eliminate_zeros()
+    U = (_jacobi_smoothed(AC, T, omega, update_only=True)).tocsr()
+    U.sort_indices()
+    rows = np.repeat(np.arange(U.shape[0]), np.diff(U.indptr))
+    b = B[U.indices, 0]
+    num = np.bincount(rows, weights=U.data * b, minlength=U.shape[0])
+    den = np.bincount(rows, weights=b * b, minlength=U.shape[0])
+    scale = np.divide(num, den, out=np.zeros_like(num), where=den != 0.0)
+    U.data -= scale[rows] * b
+    return (T - U).tocsr()
+
+
 def smoothed_aggregation(A, theta, max_coarse, symmetric=False, omega=4.0 / 3.0,
-                         max_levels=10):
+                         max_levels=10, filtered=False):
     """The smoothed-aggregation set-up of ``pyamg.smoothed_aggregation_solver`` (symmetric
     strength with threshold ``theta``, standard aggregation, the constant candidate improved
     by :data:`_IMPROVE` on the finest level, Jacobi-smoothed prolongation with 'local'
-    weighting, Galerkin coarse operators R A P), kept in CSR from end to end.
+    weighting -- on the strong couplings only when ``filtered``
+    (:func:`_filtered_jacobi_smoothed`) --, Galerkin coarse operators R A P), kept in CSR
+    from end to end.
 
     pyamg builds the same operators as block-sparse (BSR) matrices with 1 x 1 blocks, and
     its BSR ``abs`` (inside the prolongation smoother) goes through a Python-level
@@ -352,12 +379,18 @@ def smoothed_aggregation(A, theta, max_coarse, symmetric=False, omega=4.0 / 3.0,
             if not symmetric:
                 BH = relaxation_as_linear_operator(_IMPROVE, AH, zero) @ BH
         T, B = fit_candidates(agg, B)
-        P = _jacobi_smoothed(A, T.tocsr(), omega)
+        if filtered:
+            P = _filtered_jacobi_smoothed(A, C, T.tocsr(), B, omega)
+        else:
+            P = _jacobi_smoothed(A, T.tocsr(), omega)
         if symmetric:
             R = P.T.tocsr()
         else:
             TH, BH = fit_candidates(agg, BH)
-            R = _jacobi_smoothed(AH, TH.tocsr(), omega).T.tocsr()
+            if filtered:
+                R = _filtered_jacobi_smoothed(AH, C, TH.tocsr(), BH, omega).T.tocsr()
+            else:
+                R = _jacobi_smoothed(AH, TH.tocsr(), omega).T.tocsr()
         Ps.append(P)
         Rs.append(R)
         As.append((R @ A @ P).tocsr())
@@ -369,13 +402,16 @@ class Hierarchy:
 
     ``max_coarse`` unknowns or fewer on the coarsest level, solved by a dense inverse. The
     set-up (:func:`smoothed_aggregation`) is deterministic: the same matrix gives the same
-    hierarchy. ``symmetric`` builds the symmetric hierarchy (restriction = prolongation
+    hierarchy. ``filtered`` smooths the prolongation on the strong couplings only
+    (:func:`_filtered_jacobi_smoothed`). ``symmetric`` builds the symmetric hierarchy (restriction = prolongation
     transposed), so that a V-cycle is a symmetric preconditioner for a symmetric matrix (CG);
     the PPE as assembled is not symmetric (its dummy mapping), so the solver uses the default.
     """
 
-    def __init__(self, A, max_coarse: int = 50, theta: float = 0.0, symmetric: bool = False):
-        mats, prolong, restrict = smoothed_aggregation(A, theta, max_coarse, symmetric)
+    def __init__(self, A, max_coarse: int = 50, theta: float = 0.0, symmetric: bool = False,
+                 filtered: bool = False):
+        mats, prolong, restrict = smoothed_aggregation(A, theta, max_coarse, symmetric,
+                                                       filtered=filtered)
         self.n_levels = len(mats)
         self.vo = np.cumsum([0] + [m.shape[0] for m in mats]).astype(np.int64)
         self.cinv = np.linalg.pinv(mats[-1].toarray())

@@ -140,11 +140,13 @@ class PressureSolver:
     """
 
     def __init__(self, method: str = "amg", rtol: float = 1e-6, maxiter: int = 200,
-                 rebuild_every: int = 20, strength_theta: float = 0.0):
+                 rebuild_every: int = 20, strength_theta: float = 0.0,
+                 filtered: bool = False):
         if method not in ("amg", "direct"):
             raise ValueError(f"unknown PPE solver {method!r} (known: amg, direct)")
         self.method = method
         self.theta = strength_theta
+        self.filtered = filtered
         self.rtol = rtol
         self.maxiter = maxiter
         self.rebuild_every = max(int(rebuild_every), 1)
@@ -189,7 +191,8 @@ class PressureSolver:
                 p, its, res = h.solve(A, rhs, x0, self.rtol, self.maxiter)
                 stale = its < 0
             if stale:
-                self._hierarchy = h = Hierarchy(_matrix(A, n), theta=self.theta)
+                self._hierarchy = h = Hierarchy(_matrix(A, n), theta=self.theta,
+                                                     filtered=self.filtered)
                 self.rebuilds += 1
                 rebuilt = True
                 p, its, res = h.solve(A, rhs, x0, self.rtol, self.maxiter)

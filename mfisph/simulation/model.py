@@ -155,7 +155,8 @@ class Model:
                         else CompactProjection(
                             PressureEquation(ps, PressureSolver(
                                 num.ppe_solver, num.ppe_rtol, num.ppe_maxiter,
-                                num.ppe_rebuild_every, num.ppe_amg_theta)),
+                                num.ppe_rebuild_every, num.ppe_amg_theta,
+                                num.ppe_amg_prolongation == "filtered")),
                             FLOORS[num.pressure_floor](ps.kind != KIND_DUMMY),
                             PressureGradient(num.pressure_gradient,
                                              renormalise_surface=(

@@ -6,6 +6,8 @@ on a sequence of captured PPE systems against the routes issue 10 asks about:
 
 ``bicgstab_amg``
     the production solver, compiled end to end (two V-cycles per iteration);
+``bicgstab_amg_full`` (or ``_filtered``)
+    the same with the other prolongation smoothing (``ppe_amg_prolongation``);
 ``bicgstab_amg_py`` / ``cg_amg_symmetric``
     the same V-cycle driven by SciPy's BiCGSTAB on today's matrix, and by SciPy's CG on the
     *symmetric* PPE in which each wall row also carries the equations of the dummies that
@@ -168,7 +170,7 @@ def _sequence(matrices, x_first, solve):
     return its, calls, res, total
 
 
-def compare(plain, sym, x_first, theta, rtol, maxiter=200):
+def compare(plain, sym, x_first, theta, rtol, maxiter=200, filtered=True):
     """Time each route over the captured sequence -- ``plain``: the systems as assembled,
     ``sym``: their symmetric forms, each a list of (matrix, rhs) -- with the hierarchy or
     factor built on the first system and refreshed or reused for the rest, as the run does.
@@ -191,9 +193,13 @@ def compare(plain, sym, x_first, theta, rtol, maxiter=200):
         made = build()
         return made, time.perf_counter() - t0
 
-    # the production solver, and the same with an extrapolated start
-    for route, extrapolate in (("bicgstab_amg", False), ("bicgstab_amg_extrapolated", True)):
-        h, setup = timed(lambda: Hierarchy(plain[0][0], theta=theta))
+    # the production solver, the same with an extrapolated start, and with the other
+    # prolongation smoothing (full when the run filters, filtered when it does not)
+    for route, extrapolate, filt in (("bicgstab_amg", False, filtered),
+                                     ("bicgstab_amg_extrapolated", True, filtered),
+                                     ("bicgstab_amg_" + ("full" if filtered else "filtered"),
+                                      False, not filtered)):
+        h, setup = timed(lambda f=filt: Hierarchy(plain[0][0], theta=theta, filtered=f))
 
         def production(k, A, b, hist, h=h, extrapolate=extrapolate):
             x0 = 2 * hist[-1] - hist[-2] if extrapolate and len(hist) > 1 else hist[-1]
@@ -203,14 +209,15 @@ def compare(plain, sym, x_first, theta, rtol, maxiter=200):
             return x, n_it, _true_residual(A, b, x), 2 * n_it
 
         record(route, "mirrored dummies", setup, _sequence(plain, x_first, production),
-               "compiled, 2 V-cycles per iteration")
+               "compiled, 2 V-cycles per iteration, "
+               + ("filtered" if filt else "full") + " prolongation smoothing")
 
     # like-for-like Python-driven Krylov: BiCGSTAB on today's matrix, CG on the symmetric one
     for route, matrices, method, symmetric in (
             ("bicgstab_amg_py", plain, spla.bicgstab, False),
             ("cg_amg_symmetric", sym, spla.cg, True)):
         h, setup = timed(lambda m=matrices, sym_=symmetric:
-                         Hierarchy(m[0][0], theta=theta, symmetric=sym_))
+                         Hierarchy(m[0][0], theta=theta, symmetric=sym_, filtered=filtered))
 
         def amg(k, A, b, hist, h=h, method=method):
             if k:
@@ -248,7 +255,9 @@ def ppe_routes(scene_path, out_csv, dx=0.005, t_capture=0.5, n_systems=20, repea
         if x_first is None:
             x_first = np.zeros(plain[0][1].shape[0])
         theta = model.numerics.ppe_amg_theta
-        runs = [compare(plain, sym, x_first, theta, rtol) for _ in range(repeats)]
+        filtered = model.numerics.ppe_amg_prolongation == "filtered"
+        runs = [compare(plain, sym, x_first, theta, rtol, filtered=filtered)
+                for _ in range(repeats)]
     rows = []
     for i, row in enumerate(runs[0]):
         row = dict(row)

@@ -88,13 +88,42 @@ def test_setup_equals_pyamgs_smoothed_aggregation(symmetric):
             assert abs(level.R.tocsr() - Rs[lv]).max() == 0.0
 
 
+@pytest.mark.parametrize("symmetric", [False, True])
+def test_filtered_setup_equals_pyamgs_filter_entries(symmetric):
+    """The filtered prolongation smoothing builds pyamg's hierarchy with
+    ``filter_entries=True`` (same sparsity, values to round-off: pyamg projects the update
+    onto U B = 0 in compiled code, the set-up here in NumPy), and narrows the coarse levels:
+    fewer non-zeros on every coarse level than the full smoothing."""
+    import pyamg
+
+    _, A, _, _ = _system(dx=0.01, surface_rows=range(0, 60))
+    if symmetric:
+        A = ((A + A.T) * 0.5).tocsr()
+    ml = pyamg.smoothed_aggregation_solver(
+        A, symmetry="symmetric" if symmetric else "nonsymmetric", max_coarse=50,
+        strength=("symmetric", {"theta": 0.1}),
+        smooth=("jacobi", {"omega": 4.0 / 3.0, "weighting": "local", "filter_entries": True}))
+    As, Ps, Rs = smoothed_aggregation(A, 0.1, 50, symmetric, filtered=True)
+    full, _, _ = smoothed_aggregation(A, 0.1, 50, symmetric)
+    assert len(As) == len(ml.levels) >= 3
+    for lv, level in enumerate(ml.levels):
+        ref = level.A.tocsr()
+        assert ref.nnz == As[lv].nnz
+        assert abs(ref - As[lv]).max() <= 1e-12 * abs(ref).max()
+        if lv < len(Ps):
+            assert abs(level.P.tocsr() - Ps[lv]).max() <= 1e-12
+            assert abs(level.R.tocsr() - Rs[lv]).max() <= 1e-12
+    assert all(a.nnz < b.nnz for a, b in zip(As[1:], full[1:]))
+
+
+@pytest.mark.parametrize("filtered", [False, True])
 @pytest.mark.parametrize("rtol", [1e-6, 1e-10])
-def test_amg_solve_matches_direct_solve(rtol):
+def test_amg_solve_matches_direct_solve(rtol, filtered):
     """The compiled AMG-BiCGSTAB reaches the requested true residual and the SuperLU
     answer to that accuracy; a hierarchy refreshed with a perturbed matrix still does."""
     m, A, rhs, _ = _system(dx=0.01, surface_rows=range(0, 60))
     exact = spla.spsolve(A.tocsc(), rhs)
-    h = Hierarchy(A)
+    h = Hierarchy(A, theta=0.1, filtered=filtered)
     x, its, res = h.solve(A, rhs, np.zeros_like(rhs), rtol, 200)
     assert its > 0
     assert np.linalg.norm(A @ x - rhs) <= 1.01 * rtol * np.linalg.norm(rhs)
