@@ -403,9 +403,10 @@ class Hierarchy:
     ``max_coarse`` unknowns or fewer on the coarsest level, solved by a dense inverse. The
     set-up (:func:`smoothed_aggregation`) is deterministic: the same matrix gives the same
     hierarchy. ``filtered`` smooths the prolongation on the strong couplings only
-    (:func:`_filtered_jacobi_smoothed`). ``symmetric`` builds the symmetric hierarchy (restriction = prolongation
-    transposed), so that a V-cycle is a symmetric preconditioner for a symmetric matrix (CG);
-    the PPE as assembled is not symmetric (its dummy mapping), so the solver uses the default.
+    (:func:`_filtered_jacobi_smoothed`). ``symmetric`` builds the symmetric hierarchy
+    (restriction = prolongation transposed), so that a V-cycle is a symmetric
+    preconditioner for a symmetric matrix (CG); the PPE as assembled is not symmetric (its
+    dummy mapping), so the solver uses the default.
     """
 
     def __init__(self, A, max_coarse: int = 50, theta: float = 0.0, symmetric: bool = False,
