@@ -115,6 +115,20 @@ class Numerics:
         1.509 s with theta = 0 and at 1.889 s with 0.05, and runs through with 0.1 (9.3
         iterations per step): at this resolution the step is only marginally stable, and
         round-off-level changes decide whether it survives.
+    ppe_amg_prolongation : str
+        How the AMG smooths its tentative prolongation. ``"filtered"`` (default): the
+        Jacobi smoothing step uses only the strong couplings of A (those of the aggregation's
+        strength pattern; pyamg's ``filter_entries``), with each row's update projected so
+        that the near-nullspace candidate is still interpolated exactly; ``"full"``: all of
+        A. The PPE's wide stencil (~26 non-zeros per row) made the full smoothing's coarse
+        operators dense (52 and 105 non-zeros per row on levels 1 and 2 at dx = 0.005,
+        operator complexity 1.56); filtered, 1.17, with the same iterations per solve (6.4
+        against 6.5 on 40 captured systems of the dx = 0.005 lock exchange) and a solve
+        22.5 instead of 33.5 ms, the set-up 2.6 instead of 4.9 ms per step amortised. At
+        1.6e5 particles the full hierarchy needed 11.4 iterations per step, the filtered
+        5.3 (``mfisph scaling``, docs/performance.md). Round-off-level differences in the
+        pressures: the dx = 0.005 lock exchange took 1023 instead of 1039 steps, head
+        speed -0.7 against -0.9 %, energy gain 0.29 % both.
     ppe_maxiter : int
         Iteration cap; not reaching ``ppe_rtol`` stops the run with an error. Default 200.
     wall_layers : int
