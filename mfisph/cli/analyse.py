@@ -160,7 +160,8 @@ def _ppe_bench(args):
     from mfisph.studies.ppe_routes import ppe_routes
 
     rows = ppe_routes(args.scene, args.out, dx=args.dx, t_capture=args.t_capture,
-                      n_systems=args.systems, repeats=args.repeats)
+                      n_systems=args.systems, repeats=args.repeats,
+                      settings_csv=args.settings)
     for r in rows:
         print(f"{r['route']:26s} {r['iterations_per_solve']:5.1f} iterations, "
               f"{r['preconditioner_calls_per_solve']:5.1f} preconditioner calls, "
@@ -207,6 +208,9 @@ def add_commands(sub):
     pr.add_argument("--t-capture", type=float, default=0.5)
     pr.add_argument("--systems", type=int, default=20)
     pr.add_argument("--repeats", type=int, default=3)
+    pr.add_argument("--settings", metavar="CSV",
+                    help="also compare AMG settings (strength, aggregation, prolongation "
+                         "smoothing, smoother, coarsest size) on the same systems")
     pr.set_defaults(handler=_ppe_bench)
     pk = sub.add_parser("skip-bench", help="what skipping unneeded terms saves, per step")
     pk.add_argument("--scenes", default="config/scenes")

@@ -238,11 +238,87 @@ def compare(plain, sym, x_first, theta, rtol, maxiter=200, filtered=True):
     return rows
 
 
+_SETTINGS_BASE = {
+    "symmetry": "nonsymmetric", "max_coarse": 50, "strength": ("symmetric", {"theta": 0.1}),
+    "aggregate": "standard",
+    "smooth": ("jacobi", {"omega": 4.0 / 3.0, "weighting": "local", "filter_entries": True}),
+    "presmoother": ("gauss_seidel", {"sweep": "forward"}),
+    "postsmoother": ("gauss_seidel", {"sweep": "backward"}),
+}
+"""pyamg's options for the production hierarchy (``ppe_amg_prolongation = filtered``, theta
+0.1, V(1,1) with forward Gauss-Seidel down and backward up, as the compiled V-cycle)."""
+
+AMG_SETTINGS = {
+    "production (filtered)": {},
+    "full prolongation smoothing": {
+        "smooth": ("jacobi", {"omega": 4.0 / 3.0, "weighting": "local"})},
+    "theta 0.05": {"strength": ("symmetric", {"theta": 0.05})},
+    "theta 0.08": {"strength": ("symmetric", {"theta": 0.08})},
+    "theta 0.12": {"strength": ("symmetric", {"theta": 0.12})},
+    "evolution strength": {"strength": ("evolution", {})},
+    "lloyd aggregation": {"aggregate": ("lloyd", {"ratio": 0.1})},
+    "unsmoothed aggregation": {"smooth": None},
+    "energy-minimising prolongation": {"smooth": ("energy", {"maxiter": 4})},
+    "prolongation omega 1": {
+        "smooth": ("jacobi", {"omega": 1.0, "weighting": "local", "filter_entries": True})},
+    "symmetric Gauss-Seidel V(1,1)": {
+        "presmoother": ("gauss_seidel", {"sweep": "symmetric"}),
+        "postsmoother": ("gauss_seidel", {"sweep": "symmetric"})},
+    "Jacobi smoother": {"presmoother": ("jacobi", {"omega": 2.0 / 3.0}),
+                        "postsmoother": ("jacobi", {"omega": 2.0 / 3.0})},
+    "Chebyshev smoother": {"presmoother": ("chebyshev", {"degree": 2}),
+                           "postsmoother": ("chebyshev", {"degree": 2})},
+    "coarsest level up to 500 rows": {"max_coarse": 500},
+}
+"""The AMG settings :func:`amg_settings` compares (changes to :data:`_SETTINGS_BASE`)."""
+
+
+def amg_settings(plain, x_first, rtol=1e-6, maxiter=200, settings=None):
+    """Compare AMG set-ups on a captured sequence, as pyamg builds and cycles them (so that
+    smoothers and aggregations the compiled V-cycle does not have can be tried): the
+    hierarchy built on the first system, each later system swapped into its finest level,
+    BiCGSTAB from the previous solution to the relative residual ``rtol``. The cost of a
+    solve is counted in fine-matrix products: 2 V-cycles per iteration times the cycle
+    complexity (the work of one V-cycle in units of one product with the fine matrix), so
+    settings compare without Python's overhead. Returns one row per setting."""
+    import warnings
+
+    import pyamg
+
+    rows = []
+    for name, change in (settings or AMG_SETTINGS).items():
+        options = {**_SETTINGS_BASE, **change}
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            t0 = time.perf_counter()
+            ml = pyamg.smoothed_aggregation_solver(plain[0][0], **options)
+            setup = time.perf_counter() - t0
+            x, its = x_first, []
+            for k, (A, b) in enumerate(plain):
+                if k:
+                    ml.levels[0].A = A
+                res = []
+                x = ml.solve(b, x0=np.array(x, copy=True), tol=rtol, accel="bicgstab",
+                             maxiter=maxiter, residuals=res)
+                its.append(len(res) - 1)
+        cycle = float(ml.cycle_complexity())
+        rows.append({"setting": name, "levels": len(ml.levels),
+                     "rows_per_level": " ".join(str(lv.A.shape[0]) for lv in ml.levels),
+                     "operator_complexity": float(ml.operator_complexity()),
+                     "cycle_complexity": cycle,
+                     "iterations_per_solve": float(np.mean(its)),
+                     "fine_products_per_solve": 2.0 * float(np.mean(its)) * cycle,
+                     "setup_ms_pyamg": 1e3 * setup})
+    return rows
+
+
 def ppe_routes(scene_path, out_csv, dx=0.005, t_capture=0.5, n_systems=20, repeats=3,
-               rtol=1e-8):
+               rtol=1e-8, settings_csv=None, settings_rtol=1e-6):
     """Capture ``n_systems`` consecutive PPE systems of the scene at ``dx`` after
     ``t_capture`` s, then time every route ``repeats`` times; the CSV keeps each route's
-    median time (and its iteration counts, which do not vary between repeats)."""
+    median time (and its iteration counts, which do not vary between repeats).
+    ``settings_csv``: also compare the AMG settings of :func:`amg_settings` on the same
+    systems (at ``settings_rtol``, the runs' tolerance) and write them there."""
     from threadpoolctl import threadpool_limits
 
     # one BLAS thread, as a run has: idle OpenBLAS threads spinning beside Numba's doubled
@@ -258,6 +334,9 @@ def ppe_routes(scene_path, out_csv, dx=0.005, t_capture=0.5, n_systems=20, repea
         filtered = model.numerics.ppe_amg_prolongation == "filtered"
         runs = [compare(plain, sym, x_first, theta, rtol, filtered=filtered)
                 for _ in range(repeats)]
+        if settings_csv is not None:
+            write_rows(amg_settings(plain, x_first, settings_rtol), settings_csv,
+                       first="setting")
     rows = []
     for i, row in enumerate(runs[0]):
         row = dict(row)

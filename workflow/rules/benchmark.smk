@@ -32,6 +32,7 @@ rule benchmark:
         skip=f"{RES}/benchmark/skip_savings.csv",
         scaling=expand(f"{RES}/benchmark/scaling_{{t}}thread.csv", t=[1, 2]),
         ppe=f"{RES}/benchmark/ppe_routes.csv",
+        ppe_settings=f"{RES}/benchmark/ppe_amg_settings.csv",
     output:
         table=f"{RES}/benchmark/runtime_vs_error.csv",
         plot=report(f"{RES}/benchmark/pareto.png", caption="../report/pareto.rst",
@@ -87,13 +88,15 @@ rule scaling:
 
 rule ppe_routes:
     """PPE solver routes (production AMG-BiCGSTAB, CG on the symmetric form, a reused sparse
-    factorisation, an extrapolated start) timed on consecutive systems of one run."""
+    factorisation, an extrapolated start) timed on consecutive systems of one run, and AMG
+    settings compared on the same systems."""
     conda:
         "../envs/mfisph.yaml"
     input:
         scene="config/scenes/lock_exchange.yaml",
     output:
-        f"{RES}/benchmark/ppe_routes.csv",
+        routes=f"{RES}/benchmark/ppe_routes.csv",
+        settings=f"{RES}/benchmark/ppe_amg_settings.csv",
     log:
         f"{RES}/logs/ppe_routes.log",
     params:
@@ -105,7 +108,8 @@ rule ppe_routes:
         mem_mb=3000,
     shell:
         "NUMBA_NUM_THREADS={threads} mfisph ppe-bench {input.scene} --dx {params.dx} "
-        "--t-capture {params.t} --systems {params.n} --out {output} > {log} 2>&1"
+        "--t-capture {params.t} --systems {params.n} --out {output.routes} "
+        "--settings {output.settings} > {log} 2>&1"
 
 
 rule timing:

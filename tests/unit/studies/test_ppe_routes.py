@@ -74,3 +74,23 @@ def test_every_route_reaches_the_direct_solution():
     direct = spla.spsolve(G.tocsc(), g)
     assert res <= 1e-10
     np.testing.assert_allclose(x, direct, rtol=0, atol=1e-7 * np.abs(direct).max())
+
+
+def test_amg_settings_all_converge_and_filtering_narrows_the_coarse_levels():
+    """Every compared AMG setting meets the tolerance on the captured systems (pyamg counts
+    an iteration it stops at), and the filtered prolongation has a lower operator complexity
+    than the full one on the same matrix."""
+    systems, _ = _captured(2)
+    plain = [pr.csr(r["csr"]) for r in systems]
+    x_first = systems[0]["guess"]
+    if x_first is None:
+        x_first = np.zeros(plain[0][1].shape[0])
+    names = ("production (filtered)", "full prolongation smoothing", "Jacobi smoother")
+    rows = {r["setting"]: r for r in pr.amg_settings(
+        plain, x_first, 1e-8, settings={n: pr.AMG_SETTINGS[n] for n in names})}
+    assert set(rows) == set(names)
+    for r in rows.values():
+        assert 0 < r["iterations_per_solve"] < 200
+        assert r["fine_products_per_solve"] >= 2 * r["iterations_per_solve"]
+    assert (rows["production (filtered)"]["operator_complexity"]
+            <= rows["full prolongation smoothing"]["operator_complexity"])
