@@ -272,15 +272,40 @@ AMG_SETTINGS = {
 }
 """The AMG settings :func:`amg_settings` compares (changes to :data:`_SETTINGS_BASE`)."""
 
+_SWEEP_PRODUCTS = {"gauss_seidel": 1.0, "jacobi": 1.0, "chebyshev": None}
+"""Work of one smoothing step in products with the level's matrix: a forward or backward
+Gauss-Seidel or a Jacobi sweep reads the matrix once (a symmetric sweep twice); a Chebyshev
+step of degree d makes d + 1 products."""
+
+
+def _smoother_products(option):
+    name, kw = option
+    if name == "chebyshev":
+        return kw.get("degree", 3) + 1.0
+    return _SWEEP_PRODUCTS[name] * (2.0 if kw.get("sweep") == "symmetric" else 1.0)
+
+
+def vcycle_products(ml, presmoother, postsmoother):
+    """Work of one V-cycle of the pyamg hierarchy ``ml`` in products with its finest
+    matrix: on every level but the coarsest the pre- and post-smoothing, the residual, the
+    restriction and the prolongation (each the non-zeros it reads), on the coarsest a dense
+    solve (n^2). Unlike pyamg's ``cycle_complexity`` it counts what each smoother costs."""
+    pre, post = _smoother_products(presmoother), _smoother_products(postsmoother)
+    work = 0.0
+    for lv in ml.levels[:-1]:
+        work += (pre + post + 1.0) * lv.A.nnz + lv.P.nnz + lv.R.nnz
+    work += ml.levels[-1].A.shape[0] ** 2
+    return work / ml.levels[0].A.nnz
+
 
 def amg_settings(plain, x_first, rtol=1e-6, maxiter=200, settings=None):
     """Compare AMG set-ups on a captured sequence, as pyamg builds and cycles them (so that
     smoothers and aggregations the compiled V-cycle does not have can be tried): the
     hierarchy built on the first system, each later system swapped into its finest level,
     BiCGSTAB from the previous solution to the relative residual ``rtol``. The cost of a
-    solve is counted in fine-matrix products: 2 V-cycles per iteration times the cycle
-    complexity (the work of one V-cycle in units of one product with the fine matrix), so
-    settings compare without Python's overhead. Returns one row per setting."""
+    solve is counted in fine-matrix products: per iteration 2 V-cycles
+    (:func:`vcycle_products`) and 2 products with the matrix, so settings compare without
+    Python's overhead. Returns one row per setting."""
     import warnings
 
     import pyamg
@@ -301,13 +326,13 @@ def amg_settings(plain, x_first, rtol=1e-6, maxiter=200, settings=None):
                 x = ml.solve(b, x0=np.array(x, copy=True), tol=rtol, accel="bicgstab",
                              maxiter=maxiter, residuals=res)
                 its.append(len(res) - 1)
-        cycle = float(ml.cycle_complexity())
+        cycle = vcycle_products(ml, options["presmoother"], options["postsmoother"])
         rows.append({"setting": name, "levels": len(ml.levels),
                      "rows_per_level": " ".join(str(lv.A.shape[0]) for lv in ml.levels),
                      "operator_complexity": float(ml.operator_complexity()),
-                     "cycle_complexity": cycle,
+                     "vcycle_products": cycle,
                      "iterations_per_solve": float(np.mean(its)),
-                     "fine_products_per_solve": 2.0 * float(np.mean(its)) * cycle,
+                     "fine_products_per_solve": 2.0 * float(np.mean(its)) * (cycle + 1.0),
                      "setup_ms_pyamg": 1e3 * setup})
     return rows
 

@@ -91,6 +91,8 @@ def test_amg_settings_all_converge_and_filtering_narrows_the_coarse_levels():
     assert set(rows) == set(names)
     for r in rows.values():
         assert 0 < r["iterations_per_solve"] < 200
-        assert r["fine_products_per_solve"] >= 2 * r["iterations_per_solve"]
+        # a V(1,1) cycle reads the fine matrix at least three times (two sweeps, residual)
+        assert r["vcycle_products"] >= 3.0
+        assert r["fine_products_per_solve"] >= 8 * r["iterations_per_solve"]
     assert (rows["production (filtered)"]["operator_complexity"]
             <= rows["full prolongation smoothing"]["operator_complexity"])
