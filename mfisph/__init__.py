@@ -11,7 +11,22 @@ Quick start::
     interface(ds, 1.08)["interface_height"]   # interface height along x, m
 """
 
+import os as _os
+import sys as _sys
+
 from mfisph._version import __version__
+
+# Numba's threading layer, OpenMP first (Numba's own order is TBB, OpenMP, workqueue). Measured
+# on the dx = 0.005 lock exchange, 2 threads, alternating in one sitting (`mfisph scaling`):
+# 46.6 / 57.0 ms per step with OpenMP against 69.6 / 70.5 with TBB (every phase slower), and
+# the workqueue layer's V-cycle 1.4x OpenMP's. The pair loops and the solver reduce in a fixed
+# order, so every layer and thread count gives the same answer bitwise. A user's own
+# NUMBA_THREADING_LAYER(_PRIORITY) is kept.
+_LAYERS = "omp tbb workqueue"
+if "NUMBA_THREADING_LAYER_PRIORITY" not in _os.environ:
+    _os.environ["NUMBA_THREADING_LAYER_PRIORITY"] = _LAYERS
+    if "numba" in _sys.modules:  # imported before mfisph: its config has read the default
+        _sys.modules["numba"].config.THREADING_LAYER_PRIORITY = _LAYERS.split()
 
 # The public names, imported when first used (PEP 562): reading a scene or a trajectory
 # does not load the solver (Numba kernels, pyamg).

@@ -261,9 +261,16 @@ def _run_figures(model, steps: int, wall: float, timers: dict) -> dict:
     """The attributes a finished trajectory records about its run."""
     import resource
 
+    import numba
+
     ps = model.particles
     peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    try:
+        layer = numba.threading_layer()
+    except ValueError:  # no parallel kernel has run (an empty run)
+        layer = "none"
     return dict(n_steps=steps, wall_time_s=round(wall, 3), n_particles=ps.n,
+                numba_threads=numba.get_num_threads(), numba_threading_layer=layer,
                 peak_memory_mb=round(peak_mb, 1),
                 ppe_iterations_total=model.solver.total_iterations,
                 ppe_rebuilds=model.solver.rebuilds,

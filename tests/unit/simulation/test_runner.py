@@ -100,6 +100,30 @@ def test_same_result_with_one_and_two_threads(reference, tmp_path):
     _same(reference, _arrays(out))  # the reference ran with the default 2 threads
 
 
+def test_same_result_with_another_threading_layer(reference, tmp_path):
+    """mfisph puts OpenMP first; the workqueue layer (always available) gives the same
+    answer bitwise, and each file records the layer and thread count that ran it."""
+    out = tmp_path / "wq.nc"
+    _run(out, env=dict(os.environ, NUMBA_THREADING_LAYER="workqueue"))
+    _same(reference, _arrays(out))
+    with netCDF4.Dataset(out) as ds:
+        assert ds.getncattr("numba_threading_layer") == "workqueue"
+        assert int(ds.getncattr("numba_threads")) == int(os.environ["NUMBA_NUM_THREADS"])
+
+
+def test_openmp_is_the_first_threading_layer():
+    """Importing mfisph puts OpenMP first unless the user chose an order."""
+    code = "import mfisph.physics.kernels, numba; print(numba.config.THREADING_LAYER_PRIORITY)"
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_THREADING_LAYER_PRIORITY"}
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                         text=True, check=True).stdout
+    assert out.strip() == "['omp', 'tbb', 'workqueue']"
+    env["NUMBA_THREADING_LAYER_PRIORITY"] = "workqueue omp tbb"
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                         text=True, check=True).stdout
+    assert out.strip() == "['workqueue', 'omp', 'tbb']"
+
+
 def test_existing_result_is_never_overwritten(tmp_path):
     out = tmp_path / "keep.nc"
     out.write_bytes(b"precious")
