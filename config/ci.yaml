@@ -20,6 +20,8 @@ benchmark:
   scaling_dx: [0.05, 0.04]
   scaling_steps: 5
   ppe_dx: 0.04
+  threads_dx: 0.04
+  threads_steps: 3
   ppe_t_capture: 0.05
   ppe_systems: 3
   timing_dx: 0.04

@@ -26,6 +26,9 @@ benchmark:
   # per-step cost against particle count (2.5e3 to 1.6e5 fluid particles), both thread counts
   scaling_dx: [0.01, 0.0071, 0.005, 0.0035, 0.0025, 0.0018, 0.00125]
   scaling_steps: 40
+  # one thread against two, per phase, alternating blocks of threads_steps steps in one process
+  threads_dx: 0.005
+  threads_steps: 20
   # PPE solver routes timed on 20 consecutive systems of this run after t_capture (s)
   ppe_dx: 0.005
   ppe_t_capture: 0.5

@@ -156,6 +156,18 @@ def _scaling(args):
     return 0
 
 
+def _thread_speedup(args):
+    from mfisph.studies import benchmark as bench
+
+    rows = bench.thread_speedup(args.scene, args.out, dx=args.dx, warmup=args.warmup,
+                                steps=args.steps, repeats=args.repeats)
+    for r in rows[:2]:
+        print(f"{r['threads']} thread(s): {r['ms_per_step']:.1f} ms per step "
+              f"(PPE solve {r['ms_ppe_solve']:.1f}, neighbours {r['ms_neighbours']:.1f})")
+    print(f"{rows[2]['threads']}: {rows[2]['ms_per_step']:.2f}x per step")
+    return 0
+
+
 def _ppe_bench(args):
     from mfisph.studies.ppe_routes import ppe_routes
 
@@ -190,6 +202,15 @@ def add_commands(sub):
     pc.add_argument("--steps", type=int, default=40)
     pc.add_argument("--repeats", type=int, default=3)
     pc.set_defaults(handler=_scaling)
+    pt = sub.add_parser("thread-speedup",
+                        help="one thread against all, per phase, alternating in one process")
+    pt.add_argument("scene")
+    pt.add_argument("--out", required=True)
+    pt.add_argument("--dx", type=float, default=0.005)
+    pt.add_argument("--warmup", type=int, default=30)
+    pt.add_argument("--steps", type=int, default=20)
+    pt.add_argument("--repeats", type=int, default=4)
+    pt.set_defaults(handler=_thread_speedup)
     pw = sub.add_parser("wallclock", help="whole-process wall time of a run, repeated")
     pw.add_argument("scene")
     pw.add_argument("--out", required=True, help="CSV of one row")

@@ -283,6 +283,56 @@ def scaling(scene_path, out_csv, out_png, dxs=(0.01, 0.0071, 0.005, 0.0035, 0.00
     return rows, expo
 
 
+def thread_speedup(scene_path, out_csv, dx=0.005, warmup=30, steps=20, repeats=4):
+    """What the second thread buys, per phase, measured in one process: blocks of ``steps``
+    steps alternate between one thread and all of Numba's (``numba.set_num_threads``),
+    ``repeats`` of each, after ``warmup`` steps from rest. Alternating inside one process
+    is what makes the ratio a measurement here: this machine's speed drifts by up to 2x
+    between processes minutes apart, more than the ratio itself. The answer does not depend
+    on the thread count (fixed reduction order), so both counts advance the same run.
+    Writes one row per thread count (medians, ms per step and per phase) and a row
+    ``speedup`` (one thread over all); returns the rows."""
+    import time
+
+    import numba
+    from threadpoolctl import threadpool_limits
+
+    from mfisph.case.scene import load_scene
+    from mfisph.simulation.model import PHASES, Model
+
+    most = numba.config.NUMBA_NUM_THREADS
+    with threadpool_limits(limits=1, user_api="blas"):  # as simulation.run does
+        model = Model.from_scene(load_scene(scene_path).with_run_options(dx=dx))
+        for _ in range(warmup):
+            model.step(model.time_step(1.0)[0])
+        blocks = {1: [], most: []}
+        for _ in range(repeats):
+            for threads in blocks:
+                numba.set_num_threads(threads)
+                before = dict(model.timers)
+                t0 = time.perf_counter()
+                for _ in range(steps):
+                    model.step(model.time_step(1.0)[0])
+                wall = (time.perf_counter() - t0) / steps
+                block = {f"ms_{k}": 1e3 * (model.timers[k] - before[k]) / steps for k in PHASES}
+                block["ms_per_step"] = 1e3 * wall
+                block["ms_other"] = block["ms_per_step"] - sum(block[f"ms_{k}"] for k in PHASES)
+                blocks[threads].append(block)
+        numba.set_num_threads(most)
+    rows = []
+    for threads, got in blocks.items():
+        row = {"threads": threads, "dx": dx, "n_fluid": model.particles.nfluid,
+               "blocks": repeats, "steps_per_block": steps}
+        row.update({k: float(np.median([b[k] for b in got])) for k in got[0]})
+        rows.append(row)
+    one, many = rows
+    rows.append({"threads": f"speedup 1 -> {most}", "dx": dx, "n_fluid": one["n_fluid"],
+                 "blocks": repeats, "steps_per_block": steps,
+                 **{k: one[k] / many[k] for k in one if k.startswith("ms_") and many[k] > 0}})
+    write_rows(rows, out_csv, first="threads")
+    return rows
+
+
 def scaling_plot(rows, out_png):
     """Left: log-log per-step cost against N, with the phase split and the targets above.
     Right: PPE iterations per step and resident memory per particle against N."""

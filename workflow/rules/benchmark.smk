@@ -33,6 +33,7 @@ rule benchmark:
         scaling=expand(f"{RES}/benchmark/scaling_{{t}}thread.csv", t=[1, 2]),
         ppe=f"{RES}/benchmark/ppe_routes.csv",
         ppe_settings=f"{RES}/benchmark/ppe_amg_settings.csv",
+        threads=f"{RES}/benchmark/thread_speedup.csv",
     output:
         table=f"{RES}/benchmark/runtime_vs_error.csv",
         plot=report(f"{RES}/benchmark/pareto.png", caption="../report/pareto.rst",
@@ -84,6 +85,28 @@ rule scaling:
     shell:
         "NUMBA_NUM_THREADS={threads} mfisph scaling {input.scene} --dx {params.dx} "
         "--steps {params.steps} --out {output.table} --plot {output.plot} > {log} 2>&1"
+
+
+rule thread_speedup:
+    """One thread against two, per phase, in blocks alternating inside one process (the
+    machine's drift between processes is larger than the ratio)."""
+    conda:
+        "../envs/mfisph.yaml"
+    input:
+        scene="config/scenes/lock_exchange.yaml",
+    output:
+        f"{RES}/benchmark/thread_speedup.csv",
+    log:
+        f"{RES}/logs/thread_speedup.log",
+    params:
+        dx=BENCH.get("threads_dx", 0.005),
+        steps=BENCH.get("threads_steps", 20),
+    threads: 2
+    resources:
+        mem_mb=3000,
+    shell:
+        "NUMBA_NUM_THREADS={threads} mfisph thread-speedup {input.scene} --dx {params.dx} "
+        "--steps {params.steps} --out {output} > {log} 2>&1"
 
 
 rule ppe_routes:

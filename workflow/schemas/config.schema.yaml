@@ -30,6 +30,8 @@ properties:
       scaling_dx: {type: array, minItems: 2, items: {type: number, exclusiveMinimum: 0}}
       scaling_steps: {type: integer, minimum: 1}
       ppe_dx: {type: number, exclusiveMinimum: 0}
+      threads_dx: {type: number, exclusiveMinimum: 0}
+      threads_steps: {type: integer, minimum: 1}
       ppe_t_capture: {type: number, minimum: 0}
       ppe_systems: {type: integer, minimum: 2}
       timing_dx: {type: number, exclusiveMinimum: 0}

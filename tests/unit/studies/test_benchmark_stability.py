@@ -74,3 +74,23 @@ def test_scaling_table_and_exponent(tmp_path):
         # presence is checked here; the CLI runs the sizes in a fresh process
         assert r["peak_rss_mb"] > 0 and np.isfinite(r["bytes_per_particle"])
     assert (tmp_path / "s.png").stat().st_size > 5000
+
+
+def test_thread_speedup_rows(tmp_path):
+    """One row per thread count with the phases summing to the step (less the Python
+    between them), and a speedup row that is their ratio; the thread count is restored."""
+    import numba
+
+    most = numba.get_num_threads()
+    rows = bench.thread_speedup(SCENES / "lock_exchange.yaml", tmp_path / "t.csv", dx=0.05,
+                                warmup=2, steps=2, repeats=2)
+    assert numba.get_num_threads() == most
+    one, many, ratio = rows
+    assert one["threads"] == 1 and many["threads"] == numba.config.NUMBA_NUM_THREADS
+    for r in (one, many):
+        phases = sum(v for k, v in r.items() if k.startswith("ms_")
+                     and k not in ("ms_per_step", "ms_other"))
+        assert 0.0 < phases <= r["ms_per_step"]
+        assert abs(phases + r["ms_other"] - r["ms_per_step"]) < 1e-9 * r["ms_per_step"] + 1e-9
+    assert ratio["ms_per_step"] == one["ms_per_step"] / many["ms_per_step"]
+    assert (tmp_path / "t.csv").exists()
