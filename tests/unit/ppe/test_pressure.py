@@ -65,55 +65,39 @@ def test_dirichlet_rows_hold_zero_and_decouple():
     assert np.all(m.particles.kind[m.ppe.row_particle] != KIND_DUMMY)
 
 
+@pytest.mark.parametrize("filtered", [False, True])
 @pytest.mark.parametrize("symmetric", [False, True])
-def test_setup_equals_pyamgs_smoothed_aggregation(symmetric):
-    """The CSR set-up builds exactly the hierarchy of pyamg's own smoothed_aggregation_solver
-    with the solver's options (bitwise: the same products on the same operands), on a PPE
-    matrix with walls and P = 0 rows."""
+def test_setup_equals_pyamgs_smoothed_aggregation(symmetric, filtered):
+    """The CSR set-up builds the hierarchy of pyamg's own smoothed_aggregation_solver with the
+    solver's options, on a PPE matrix with walls and P = 0 rows: bitwise with the full
+    prolongation smoothing (the same products on the same operands); with the filtered one
+    (pyamg's ``filter_entries``) the same sparsity and values to round-off (pyamg projects
+    the update onto U B = 0 in compiled code, the set-up here in NumPy), and fewer non-zeros
+    on every coarse level than the full smoothing."""
     import pyamg
 
     _, A, _, _ = _system(dx=0.01, surface_rows=range(0, 60))
     if symmetric:
         A = ((A + A.T) * 0.5).tocsr()
+    smooth = {"omega": 4.0 / 3.0, "weighting": "local"}
+    if filtered:
+        smooth["filter_entries"] = True
     ml = pyamg.smoothed_aggregation_solver(
         A, symmetry="symmetric" if symmetric else "nonsymmetric", max_coarse=50,
-        strength=("symmetric", {"theta": 0.1}),
-        smooth=("jacobi", {"omega": 4.0 / 3.0, "weighting": "local"}))
-    As, Ps, Rs = smoothed_aggregation(A, 0.1, 50, symmetric)
-    assert len(As) == len(ml.levels) >= 3
-    for lv, level in enumerate(ml.levels):
-        assert abs(level.A.tocsr() - As[lv]).max() == 0.0
-        if lv < len(Ps):
-            assert abs(level.P.tocsr() - Ps[lv]).max() == 0.0
-            assert abs(level.R.tocsr() - Rs[lv]).max() == 0.0
-
-
-@pytest.mark.parametrize("symmetric", [False, True])
-def test_filtered_setup_equals_pyamgs_filter_entries(symmetric):
-    """The filtered prolongation smoothing builds pyamg's hierarchy with
-    ``filter_entries=True`` (same sparsity, values to round-off: pyamg projects the update
-    onto U B = 0 in compiled code, the set-up here in NumPy), and narrows the coarse levels:
-    fewer non-zeros on every coarse level than the full smoothing."""
-    import pyamg
-
-    _, A, _, _ = _system(dx=0.01, surface_rows=range(0, 60))
-    if symmetric:
-        A = ((A + A.T) * 0.5).tocsr()
-    ml = pyamg.smoothed_aggregation_solver(
-        A, symmetry="symmetric" if symmetric else "nonsymmetric", max_coarse=50,
-        strength=("symmetric", {"theta": 0.1}),
-        smooth=("jacobi", {"omega": 4.0 / 3.0, "weighting": "local", "filter_entries": True}))
-    As, Ps, Rs = smoothed_aggregation(A, 0.1, 50, symmetric, filtered=True)
-    full, _, _ = smoothed_aggregation(A, 0.1, 50, symmetric)
+        strength=("symmetric", {"theta": 0.1}), smooth=("jacobi", smooth))
+    As, Ps, Rs = smoothed_aggregation(A, 0.1, 50, symmetric, filtered=filtered)
+    tol = 1e-12 if filtered else 0.0
     assert len(As) == len(ml.levels) >= 3
     for lv, level in enumerate(ml.levels):
         ref = level.A.tocsr()
         assert ref.nnz == As[lv].nnz
-        assert abs(ref - As[lv]).max() <= 1e-12 * abs(ref).max()
+        assert abs(ref - As[lv]).max() <= tol * abs(ref).max()
         if lv < len(Ps):
-            assert abs(level.P.tocsr() - Ps[lv]).max() <= 1e-12
-            assert abs(level.R.tocsr() - Rs[lv]).max() <= 1e-12
-    assert all(a.nnz < b.nnz for a, b in zip(As[1:], full[1:]))
+            assert abs(level.P.tocsr() - Ps[lv]).max() <= tol
+            assert abs(level.R.tocsr() - Rs[lv]).max() <= tol
+    if filtered:
+        full, _, _ = smoothed_aggregation(A, 0.1, 50, symmetric)
+        assert all(a.nnz < b.nnz for a, b in zip(As[1:], full[1:]))
 
 
 @pytest.mark.parametrize("filtered", [False, True])
