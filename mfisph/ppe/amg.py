@@ -364,6 +364,11 @@ def smoothed_aggregation(A, theta, max_coarse, symmetric=False, omega=4.0 / 3.0,
     set-up takes ~75 ms. Every product is the same CSR or dense operation on the same
     operands, so the operators equal pyamg's bitwise (``tests/unit/ppe/test_pressure.py``).
     Returns the level matrices, prolongations and restrictions (lists, CSR)."""
+    def smooth(M, C, T, Bc):
+        if filtered:
+            return _filtered_jacobi_smoothed(M, C, T, Bc, omega)
+        return _jacobi_smoothed(M, T, omega)
+
     A = sp.csr_matrix(A)
     B = np.ones((A.shape[0], 1))
     BH = B.copy()
@@ -379,18 +384,12 @@ def smoothed_aggregation(A, theta, max_coarse, symmetric=False, omega=4.0 / 3.0,
             if not symmetric:
                 BH = relaxation_as_linear_operator(_IMPROVE, AH, zero) @ BH
         T, B = fit_candidates(agg, B)
-        if filtered:
-            P = _filtered_jacobi_smoothed(A, C, T.tocsr(), B, omega)
-        else:
-            P = _jacobi_smoothed(A, T.tocsr(), omega)
+        P = smooth(A, C, T.tocsr(), B)
         if symmetric:
             R = P.T.tocsr()
         else:
             TH, BH = fit_candidates(agg, BH)
-            if filtered:
-                R = _filtered_jacobi_smoothed(AH, C, TH.tocsr(), BH, omega).T.tocsr()
-            else:
-                R = _jacobi_smoothed(AH, TH.tocsr(), omega).T.tocsr()
+            R = smooth(AH, C, TH.tocsr(), BH).T.tocsr()
         Ps.append(P)
         Rs.append(R)
         As.append((R @ A @ P).tocsr())
