@@ -301,6 +301,9 @@ def thread_speedup(scene_path, out_csv, dx=0.005, warmup=30, steps=20, repeats=4
     from mfisph.simulation.model import PHASES, Model
 
     most = numba.config.NUMBA_NUM_THREADS
+    if most < 2:
+        raise ValueError(f"thread-speedup compares one thread with more: NUMBA_NUM_THREADS is "
+                         f"{most}, set it to 2 or more")
     with threadpool_limits(limits=1, user_api="blas"):  # as simulation.run does
         model = Model.from_scene(load_scene(scene_path).with_run_options(dx=dx))
         for _ in range(warmup):

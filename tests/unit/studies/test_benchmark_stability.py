@@ -94,3 +94,19 @@ def test_thread_speedup_rows(tmp_path):
         assert abs(phases + r["ms_other"] - r["ms_per_step"]) < 1e-9 * r["ms_per_step"] + 1e-9
     assert ratio["ms_per_step"] == one["ms_per_step"] / many["ms_per_step"]
     assert (tmp_path / "t.csv").exists()
+
+
+def test_thread_speedup_needs_two_threads(tmp_path):
+    """With one thread there is nothing to compare: one line naming the setting, exit 2."""
+    import os
+    import subprocess
+    import sys
+
+    env = dict(os.environ, NUMBA_NUM_THREADS="1")
+    res = subprocess.run([sys.executable, "-m", "mfisph.cli", "thread-speedup",
+                          str(SCENES / "lock_exchange.yaml"), "--dx", "0.05",
+                          "--out", str(tmp_path / "t.csv")],
+                         env=env, capture_output=True, text=True)
+    assert res.returncode == 2
+    assert "NUMBA_NUM_THREADS is 1" in res.stderr and len(res.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "t.csv").exists()
