@@ -116,6 +116,25 @@ def _gs_rows(ip, ix, dat, diag, x, xold, b, o, lo, hi, forward):
         x[o + i] += s / diag[o + i]
 
 
+@njit(cache=True)
+def _gs_rows_from_zero(ip, ix, dat, diag, x, b, o, lo, hi, ascending):
+    """The forward sweep of :func:`_gs_rows` from x = 0 (the pre-smoothing of a V-cycle):
+    every column at or after the row, and every column outside the block, still holds 0, so
+    only the block's strictly lower part is gathered and multiplied; with ``ascending``
+    columns (the PPE as assembled) each row stops at its diagonal, otherwise (the Galerkin
+    coarse operators' columns are not sorted) every entry's column is tested. The same
+    values as the full sweep: a product with a zero adds nothing."""
+    for i in range(lo, hi):
+        s = b[o + i]
+        for k in range(ip[i], ip[i + 1]):
+            j = ix[k]
+            if ascending and j >= i:
+                break
+            if lo <= j < i:
+                s -= dat[k] * x[o + j]
+        x[o + i] = s / diag[o + i]
+
+
 @njit(cache=True, parallel=True)
 def _gauss_seidel(ip, ix, dat, diag, x, xold, b, o, n, forward):
     """One sweep. Large levels: hybrid Gauss-Seidel (Jacobi between ``_BLOCKS`` row blocks,
@@ -135,6 +154,21 @@ def _gauss_seidel(ip, ix, dat, diag, x, xold, b, o, n, forward):
 
 
 @njit(cache=True, parallel=True)
+def _gauss_seidel_from_zero(ip, ix, dat, diag, x, b, o, n, ascending):
+    """One forward sweep of :func:`_gauss_seidel` from x = 0 on rows 0..n-1 of the level at
+    offset ``o`` (which it overwrites): the same blocks, the same values."""
+    if n <= _PARALLEL_ROWS:
+        _gs_rows_from_zero(ip, ix, dat, diag, x, b, o, 0, n, ascending)
+        return
+    size = (n + _BLOCKS - 1) // _BLOCKS
+    for blk in prange(_BLOCKS):
+        lo = blk * size
+        hi = min(n, lo + size)
+        if lo < hi:
+            _gs_rows_from_zero(ip, ix, dat, diag, x, b, o, lo, hi, ascending)
+
+
+@njit(cache=True, parallel=True)
 def _vcycle(h, b, out, w):
     """One V(1,1) cycle for A out = b on the hierarchy ``h`` (:class:`Levels`), with scratch
     ``w`` (:class:`Work`): forward Gauss-Seidel down, backward up."""
@@ -148,9 +182,8 @@ def _vcycle(h, b, out, w):
         o = vo[lv]
         n = vo[lv + 1] - o
         ap, ai, ad = _operator(h, lv)
-        for i in range(n):
-            xs[o + i] = 0.0
-        _gauss_seidel(ap, ai, ad, diag, xs, xold, bs, o, n, True)
+        # the fine level is the PPE as assembled, its columns ascending in every row
+        _gauss_seidel_from_zero(ap, ai, ad, diag, xs, bs, o, n, lv == 0)
         for i in prange(n):  # residual of this level
             s = bs[o + i]
             for k in range(ap[i], ap[i + 1]):
@@ -457,11 +490,15 @@ class Hierarchy:
 
 def _csr_arrays(A):
     """``(indptr, indices, data)`` as int64 / int64 / float64 arrays (no copy where they
-    are already), from a SciPy sparse matrix or from the arrays themselves."""
+    are already), from a SciPy sparse matrix (its columns sorted if they are not) or from the
+    arrays themselves, whose columns must ascend in every row (the V-cycle's pre-smoothing
+    stops each fine-level row at its diagonal; :func:`mfisph.ppe.pressure.assemble` sorts)."""
     if isinstance(A, tuple):
         ptr, idx, dat = A
     else:
         A = A.tocsr()
+        if not A.has_sorted_indices:
+            A = A.sorted_indices()
         ptr, idx, dat = A.indptr, A.indices, A.data
     return (np.ascontiguousarray(ptr, dtype=np.int64), np.ascontiguousarray(idx, dtype=np.int64),
             np.ascontiguousarray(dat, dtype=np.float64))

@@ -100,6 +100,34 @@ def test_setup_equals_pyamgs_smoothed_aggregation(symmetric, filtered):
         assert all(a.nnz < b.nnz for a, b in zip(As[1:], full[1:]))
 
 
+def test_presmoothing_from_zero_equals_the_full_sweep():
+    """The V-cycle's first sweep on each level skips what multiplies the zero start: on the
+    fine level (columns ascending) and on the Galerkin coarse levels (columns unsorted) it
+    gives the full Gauss-Seidel sweep's values bitwise, block-parallel and sequential."""
+    from mfisph.ppe.amg import _PARALLEL_ROWS, _gauss_seidel, _gauss_seidel_from_zero, _operator
+
+    _, A, _, _ = _system(dx=0.005, surface_rows=range(0, 120))
+    assert A.shape[0] > _PARALLEL_ROWS  # the fine level takes the block-parallel path
+    h = Hierarchy(A, theta=0.1, filtered=True)
+    lv = h.levels()
+    tot = int(h.vo[-1])
+    b = np.random.default_rng(5).normal(size=tot)
+    unsorted = 0
+    for level in range(h.n_levels - 1):
+        ap, ai, ad = _operator(lv, level)
+        o, n = int(h.vo[level]), int(h.vo[level + 1] - h.vo[level])
+        rows_sorted = all(np.all(np.diff(ai[ap[i]:ap[i + 1]]) > 0) for i in range(n))
+        unsorted += not rows_sorted
+        full, xold = np.zeros(tot), np.zeros(tot)
+        _gauss_seidel(ap, ai, ad, lv.diag, full, xold, b, o, n, True)
+        fast = np.full(tot, np.nan)
+        fast[:o] = 0.0
+        fast[o + n:] = 0.0
+        _gauss_seidel_from_zero(ap, ai, ad, lv.diag, fast, b, o, n, level == 0)
+        assert np.array_equal(fast[o:o + n], full[o:o + n]), level
+    assert unsorted > 0  # the coarse path without the sorted shortcut is exercised
+
+
 @pytest.mark.parametrize("filtered", [False, True])
 @pytest.mark.parametrize("rtol", [1e-6, 1e-10])
 def test_amg_solve_matches_direct_solve(rtol, filtered):
