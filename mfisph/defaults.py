@@ -125,7 +125,7 @@ class Numerics:
         operator complexity 1.56); filtered, 1.17, with the same iterations per solve (6.4
         against 6.5 on 40 captured systems of the dx = 0.005 lock exchange) and a solve
         22.5 instead of 33.5 ms, the set-up 2.6 instead of 4.9 ms per step amortised. At
-        1.6e5 particles the full hierarchy needed 11.4 iterations per step, the filtered
+        1.6e5 particles the full hierarchy needed 11.3 iterations per step, the filtered
         5.3 (``mfisph scaling``, docs/performance.md). Round-off-level differences in the
         pressures: the dx = 0.005 lock exchange took 1023 instead of 1039 steps, head
         speed -0.7 against -0.9 %, energy gain 0.29 % both.
