@@ -220,6 +220,19 @@ def _peak_rss_mb() -> float:
     return peak / 2**20 if sys.platform == "darwin" else peak / 2**10
 
 
+def _timed_block(model, steps):
+    """Advance ``model`` by ``steps`` steps; returns the wall time per step (s) and each
+    phase's time per step (s) from the model's timers."""
+    import time
+
+    before = dict(model.timers)
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        model.step(model.time_step(1.0)[0])
+    wall = (time.perf_counter() - t0) / steps
+    return wall, {k: (v - before.get(k, 0.0)) / steps for k, v in model.timers.items()}
+
+
 def scaling(scene_path, out_csv, out_png, dxs=(0.01, 0.0071, 0.005, 0.0035, 0.0025),
             warmup=30, steps=40, repeats=3):
     """Per-step cost against particle count: the lock exchange advanced ``warmup`` steps from
@@ -231,8 +244,6 @@ def scaling(scene_path, out_csv, out_png, dxs=(0.01, 0.0071, 0.005, 0.0035, 0.00
     built (interpreter, libraries, compiled kernels), per particle (fluid and solid). Sizes
     run in the order given and each model is freed before the next, so in a fresh process
     (as ``mfisph scaling`` runs) with ascending sizes the peak of each row is its own."""
-    import time
-
     import numba
     from threadpoolctl import threadpool_limits
 
@@ -249,13 +260,10 @@ def scaling(scene_path, out_csv, out_png, dxs=(0.01, 0.0071, 0.005, 0.0035, 0.00
             model.step(model.time_step(1.0)[0])
         blocks, phases, its = [], [], []
         for _ in range(repeats):
-            before = dict(model.timers)
             it0 = model.solver.total_iterations
-            t0 = time.perf_counter()
-            for _ in range(steps):
-                model.step(model.time_step(1.0)[0])
-            blocks.append((time.perf_counter() - t0) / steps)
-            phases.append({k: (v - before.get(k, 0.0)) / steps for k, v in model.timers.items()})
+            wall, phase = _timed_block(model, steps)
+            blocks.append(wall)
+            phases.append(phase)
             its.append((model.solver.total_iterations - it0) / steps)
         nf = model.particles.nfluid
         med = float(np.median(blocks))
@@ -292,8 +300,6 @@ def thread_speedup(scene_path, out_csv, dx=0.005, warmup=30, steps=20, repeats=4
     on the thread count (fixed reduction order), so both counts advance the same run.
     Writes one row per thread count (medians, ms per step and per phase) and a row
     ``speedup`` (one thread over all); returns the rows."""
-    import time
-
     import numba
     from threadpoolctl import threadpool_limits
 
@@ -312,12 +318,8 @@ def thread_speedup(scene_path, out_csv, dx=0.005, warmup=30, steps=20, repeats=4
         for _ in range(repeats):
             for threads in blocks:
                 numba.set_num_threads(threads)
-                before = dict(model.timers)
-                t0 = time.perf_counter()
-                for _ in range(steps):
-                    model.step(model.time_step(1.0)[0])
-                wall = (time.perf_counter() - t0) / steps
-                block = {f"ms_{k}": 1e3 * (model.timers[k] - before[k]) / steps for k in PHASES}
+                wall, phase = _timed_block(model, steps)
+                block = {f"ms_{k}": 1e3 * phase[k] for k in PHASES}
                 block["ms_per_step"] = 1e3 * wall
                 block["ms_other"] = block["ms_per_step"] - sum(block[f"ms_{k}"] for k in PHASES)
                 blocks[threads].append(block)

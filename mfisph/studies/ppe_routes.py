@@ -33,6 +33,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from mfisph.case.particles import KIND_DUMMY
+from mfisph.defaults import Numerics
 from mfisph.io.tables import write_rows
 
 
@@ -239,14 +240,16 @@ def compare(plain, sym, x_first, theta, rtol, maxiter=200, filtered=True):
 
 
 _SETTINGS_BASE = {
-    "symmetry": "nonsymmetric", "max_coarse": 50, "strength": ("symmetric", {"theta": 0.1}),
+    "symmetry": "nonsymmetric", "max_coarse": 50,
+    "strength": ("symmetric", {"theta": Numerics().ppe_amg_theta}),
     "aggregate": "standard",
     "smooth": ("jacobi", {"omega": 4.0 / 3.0, "weighting": "local", "filter_entries": True}),
     "presmoother": ("gauss_seidel", {"sweep": "forward"}),
     "postsmoother": ("gauss_seidel", {"sweep": "backward"}),
 }
-"""pyamg's options for the production hierarchy (``ppe_amg_prolongation = filtered``, theta
-0.1, V(1,1) with forward Gauss-Seidel down and backward up, as the compiled V-cycle)."""
+"""pyamg's options for the production hierarchy (``ppe_amg_prolongation = filtered``, the
+default theta, ``Hierarchy``'s coarsest size and ``smoothed_aggregation``'s weight 4/3, V(1,1)
+with forward Gauss-Seidel down and backward up, as the compiled V-cycle)."""
 
 AMG_SETTINGS = {
     "production (filtered)": {},
@@ -272,17 +275,14 @@ AMG_SETTINGS = {
 }
 """The AMG settings :func:`amg_settings` compares (changes to :data:`_SETTINGS_BASE`)."""
 
-_SWEEP_PRODUCTS = {"gauss_seidel": 1.0, "jacobi": 1.0, "chebyshev": None}
-"""Work of one smoothing step in products with the level's matrix: a forward or backward
-Gauss-Seidel or a Jacobi sweep reads the matrix once (a symmetric sweep twice); a Chebyshev
-step of degree d makes d + 1 products."""
-
-
 def _smoother_products(option):
+    """Work of one smoothing step in products with the level's matrix: a forward or
+    backward Gauss-Seidel or a Jacobi sweep reads the matrix once, a symmetric sweep twice;
+    a Chebyshev step of degree d makes d + 1 products."""
     name, kw = option
     if name == "chebyshev":
         return kw.get("degree", 3) + 1.0
-    return _SWEEP_PRODUCTS[name] * (2.0 if kw.get("sweep") == "symmetric" else 1.0)
+    return 2.0 if kw.get("sweep") == "symmetric" else 1.0
 
 
 def vcycle_products(ml, presmoother, postsmoother):
