@@ -37,12 +37,15 @@ def _letter(ax, i):
 
 def save(fig, out, pdf=True):
     """Write ``fig`` to ``out`` (PNG, 150 dpi) and, for the paper figures, a PDF beside it;
-    the folder is created and the figure closed."""
+    the folder is created and the figure closed. In the PDF the dense artists (gridded
+    fields, particle clouds: ``rasterized=True``) are images at 300 dpi and the axes, text,
+    lines and arrows stay vector: one path per grid cell or particle made the files 0.6-1 MB
+    and their writing half of a figure's time."""
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=150, bbox_inches="tight")
     if pdf:
-        fig.savefig(out.with_suffix(".pdf"), bbox_inches="tight")
+        fig.savefig(out.with_suffix(".pdf"), dpi=300, bbox_inches="tight")
     plt.close(fig)
 
 
@@ -52,7 +55,8 @@ def _label(ds):
 
 
 def _walls(ax, ds):
-    ax.scatter(ds["solid_x"].values, ds["solid_y"].values, s=0.6, c="0.55", lw=0)
+    ax.scatter(ds["solid_x"].values, ds["solid_y"].values, s=0.6, c="0.55", lw=0,
+               rasterized=True)
 
 
 def _tank(ax, ds, ymax=None):
@@ -103,7 +107,8 @@ def _field_panel(ax, fld, k, name, cmap, vmin=None, vmax=None, quiver=False, lab
     scale."""
     X, Y = np.meshgrid(fld["x"].values, fld["y"].values)
     Z = fld[name].values[k]
-    pc = ax.pcolormesh(X, Y, Z, cmap=cmap, vmin=vmin, vmax=vmax, shading="auto")
+    pc = ax.pcolormesh(X, Y, Z, cmap=cmap, vmin=vmin, vmax=vmax, shading="auto",
+                       rasterized=True)
     if quiver:
         step = max(1, len(fld["x"]) // 40)
         q = ax.quiver(X[::step, ::step], Y[::step, ::step], fld["u"].values[k][::step, ::step],
@@ -197,16 +202,21 @@ def fig_eddy_viscosity(field_file, profile_file, out, times=None):
 
 
 def _particles(ax, ds, k, size=2.0):
+    """The fluid particles of frame ``k`` coloured by fluid, and the walls; returns
+    [(scatter, selection of the frame's particles)] per fluid, for an animation to move."""
     m = fluid_mask(ds)
     fl = ds["fluid"].values[m]
     names = ds["fluid"].attrs["flag_meanings"].split()
     dens = np.atleast_1d(ds.attrs.get("fluid_densities", [np.nan] * len(names)))
+    clouds = []
     for f in np.unique(fl):
-        s = fl == f
-        ax.scatter(ds["x"].values[k][m][s], ds["y"].values[k][m][s], s=size, lw=0,
-                   c=FLUID_COLOURS[int(f) % len(FLUID_COLOURS)],
-                   label=f"{names[int(f)]}, {float(dens[int(f)]):g} kg/m$^3$")
+        s = np.flatnonzero(m)[fl == f]
+        sc = ax.scatter(ds["x"].values[k][s], ds["y"].values[k][s], s=size, lw=0,
+                        c=FLUID_COLOURS[int(f) % len(FLUID_COLOURS)], rasterized=True,
+                        label=f"{names[int(f)]}, {float(dens[int(f)]):g} kg/m$^3$")
+        clouds.append((sc, s))
     _walls(ax, ds)
+    return clouds
 
 
 def _legend_outside(ax):
@@ -342,23 +352,29 @@ def fig_energy(energy_files, out):
 
 
 def animation(traj, out, fps=12):
-    """GIF of the particles, coloured by fluid."""
-    from matplotlib.animation import FuncAnimation, PillowWriter
+    """GIF of the particles, coloured by fluid: the axes, walls and legend drawn once, each
+    frame moves the particles and is rendered once (matplotlib's animation writers render
+    every frame twice)."""
+    from PIL import Image
 
     ds = open_trajectory(traj)
-    fig, ax = plt.subplots(figsize=(7.5, 2.6))
-    ks = range(ds.sizes["time"])
-
-    def draw(k):
-        ax.clear()
-        _particles(ax, ds, k)
-        _tank(ax, ds)
-        ax.set_title(f"{_label(ds)}, t = {float(ds['time'].values[k]):.2f} s", fontsize=9)
-        ax.legend(fontsize=6, loc="upper right", markerscale=3, framealpha=0.8)
-        fig.tight_layout()
-
-    anim = FuncAnimation(fig, draw, frames=ks)
-    Path(out).parent.mkdir(parents=True, exist_ok=True)
-    anim.save(out, writer=PillowWriter(fps=fps), dpi=80)
+    fig, ax = plt.subplots(figsize=(7.5, 2.6), dpi=80)
+    x, y, time = ds["x"].values, ds["y"].values, ds["time"].values
+    clouds = _particles(ax, ds, 0)
+    _tank(ax, ds)
+    title = ax.set_title(f"{_label(ds)}, t = {float(time[0]):.2f} s", fontsize=9)
+    ax.legend(fontsize=6, loc="upper right", markerscale=3, framealpha=0.8)
+    fig.tight_layout()
+    frames = []
+    for k in range(ds.sizes["time"]):
+        for sc, s in clouds:
+            sc.set_offsets(np.column_stack([x[k][s], y[k][s]]))
+        title.set_text(f"{_label(ds)}, t = {float(time[k]):.2f} s")
+        fig.canvas.draw()
+        frames.append(Image.fromarray(np.asarray(fig.canvas.buffer_rgba())).convert("RGB"))
     plt.close(fig)
     ds.close()
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    frames[0].save(out, save_all=True, append_images=frames[1:], duration=round(1000 / fps),
+                   loop=0)

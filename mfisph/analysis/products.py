@@ -97,13 +97,20 @@ def _frames(ds, times):
     return [frame_index(ds, s) for s in times]
 
 
-def make_front(traj, out, heavy=0):
-    """Dense-front position against time (:func:`front_dataset`), written to ``out``."""
+def make_products(traj, outs, times=None, cell=None, heavy=0):
+    """Several products of one trajectory, read once: ``outs`` maps a product name
+    (a key of :data:`PRODUCTS`: front, profiles, fields, energy) to its output path."""
+    unknown = sorted(set(outs) - set(PRODUCTS))
+    if unknown:
+        raise ValueError(f"unknown product(s) {', '.join(unknown)}; choose from "
+                         f"{', '.join(PRODUCTS)}")
     ds = open_trajectory(traj)
-    res = _identify(front_dataset(ds, heavy), ds, traj)
-    res["run"].attrs["cf_role"] = "timeseries_id"
-    _write(res, out)
-    ds.close()
+    try:
+        for name, out in outs.items():
+            _write(_identify(PRODUCTS[name](ds, times=times, cell=cell, heavy=heavy), ds,
+                             traj), out)
+    finally:
+        ds.close()
 
 
 def front_dataset(ds, heavy=0) -> xr.Dataset:
@@ -127,13 +134,6 @@ def front_dataset(ds, heavy=0) -> xr.Dataset:
             "head_speed_window_s": f"{HEAD_WINDOW[0]:g} - {HEAD_WINDOW[1]:g} (least squares)",
             "fluid_x_end_m": fluid_extent(ds)[1]})
     return res
-
-
-def make_profiles(traj, out, times=None, heavy=0, bins=None):
-    """Interface and free-surface profiles (:func:`profiles_dataset`), written to ``out``."""
-    ds = open_trajectory(traj)
-    _write(_identify(profiles_dataset(ds, times, heavy, bins), ds, traj), out)
-    ds.close()
 
 
 def _column_edges(lo, hi, dx):
@@ -177,13 +177,6 @@ def profiles_dataset(ds, times=None, heavy=0, bins=None) -> xr.Dataset:
                                 "axis": "X", "long_name": "x"})},
         attrs=_attrs(ds, "Interface and free-surface profiles of an mfisph run"))
     return res
-
-
-def make_fields(traj, out, times=None, cell=None):
-    """Gridded fields (:func:`fields_dataset`), written to ``out``."""
-    ds = open_trajectory(traj)
-    _write(_identify(fields_dataset(ds, times, cell), ds, traj), out)
-    ds.close()
 
 
 def fields_dataset(ds, times=None, cell=None) -> xr.Dataset:
@@ -243,9 +236,8 @@ def fields_dataset(ds, times=None, cell=None) -> xr.Dataset:
     return res
 
 
-def make_energy(traj, out):
+def energy_dataset(ds) -> xr.Dataset:
     """Kinetic, potential (relative to t = 0) and dissipated energy per unit width."""
-    ds = open_trajectory(traj)
     ek, ep, lost = energy_budget(ds)
     res = xr.Dataset(
         {"kinetic_energy": ("time", ek, {"long_name": "kinetic energy of the fluid per unit "
@@ -257,5 +249,14 @@ def make_energy(traj, out):
                                               "units": "J m-1"})},
         coords={"time": _time_coord(ds["time"].values)},
         attrs=_attrs(ds, "Energy budget of an mfisph run"))
-    _write(_identify(res, ds, traj), out)
-    ds.close()
+    return res
+
+
+PRODUCTS = {
+    "front": lambda ds, times, cell, heavy: front_dataset(ds, heavy),
+    "profiles": lambda ds, times, cell, heavy: profiles_dataset(ds, times, heavy),
+    "fields": lambda ds, times, cell, heavy: fields_dataset(ds, times, cell),
+    "energy": lambda ds, times, cell, heavy: energy_dataset(ds),
+}
+"""Product name -> its dataset from an open trajectory, snapshot ``times`` (s, None: the
+scene's), grid ``cell`` (m, None: dx) and the ``heavy`` fluid index (each takes what it uses)."""

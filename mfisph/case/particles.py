@@ -18,9 +18,16 @@ from dataclasses import dataclass
 from enum import IntEnum
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 _EPS = 1e-9
+
+
+def _tree(points):
+    """A k-d tree of ``points`` (SciPy's, imported here: the analysis commands read
+    :class:`Kind` from this module and need no tree)."""
+    from scipy.spatial import cKDTree
+
+    return cKDTree(points)
 
 
 def _segments(shape):
@@ -118,7 +125,7 @@ def build_particles(scene, dx: float, layers: int) -> Particles:
         pts = lattice_in_shape(blk.shape, dx)
         if len(taken):
             # a node on the edge shared by two blocks goes to the first block
-            d, _ = cKDTree(taken).query(pts, distance_upper_bound=0.25 * dx)
+            d, _ = _tree(taken).query(pts, distance_upper_bound=0.25 * dx)
             pts = pts[~np.isfinite(d)]
         fluid_pts.append(pts)
         fluid_id.append(np.full(len(pts), blk.fluid, dtype=np.int32))
@@ -131,14 +138,14 @@ def build_particles(scene, dx: float, layers: int) -> Particles:
     snodes = nodes[solid]
     if len(open_nodes) == 0:
         raise ValueError("the walls fill the whole tank")
-    dist, _ = cKDTree(open_nodes).query(snodes)
+    dist, _ = _tree(open_nodes).query(snodes)
     keep = dist <= layers * dx + 1e-6 * dx
     snodes, dist = snodes[keep], dist[keep]
     is_wall = dist <= 1.5 * dx + 1e-6 * dx
     wpts, dpts = snodes[is_wall], snodes[~is_wall]
     parent = np.full(len(fpts) + len(wpts) + len(dpts), -1, dtype=np.int64)
     if len(dpts):
-        _, near = cKDTree(wpts).query(dpts)
+        _, near = _tree(wpts).query(dpts)
         parent[len(fpts) + len(wpts):] = len(fpts) + near
 
     allp = np.vstack([fpts, wpts, dpts])
@@ -166,7 +173,7 @@ def solid_normals(scene, dx: float, ps: Particles):
     nodes, solid = _tank_nodes(scene, dx)
     open_nodes = nodes[~solid]
     pts = np.c_[ps.x[ps.nfluid:], ps.y[ps.nfluid:]]
-    d, idx = cKDTree(open_nodes).query(pts, k=8)
+    d, idx = _tree(open_nodes).query(pts, k=8)
     tie = d <= d[:, :1] + 1e-6 * dx
     vec = (open_nodes[idx] - pts[:, None, :]) / d[..., None] * tie[..., None]
     s = vec.sum(axis=1)

@@ -2,18 +2,19 @@
 
 from __future__ import annotations
 
+PRODUCT_NAMES = ("front", "profiles", "fields", "energy")
+
 
 def _analyse(args):
+    if len(args.out) != len(args.what):
+        raise ValueError(f"analyse: {len(args.what)} product(s) ({' '.join(args.what)}) but "
+                         f"{len(args.out)} --out path(s); give one path per product, in order")
+    if len(set(args.what)) != len(args.what):
+        raise ValueError(f"analyse: a product named twice ({' '.join(args.what)})")
     from mfisph.analysis import products
 
-    if args.what == "front":
-        products.make_front(args.traj, args.out)
-    elif args.what == "profiles":
-        products.make_profiles(args.traj, args.out, args.times)
-    elif args.what == "fields":
-        products.make_fields(args.traj, args.out, args.times, cell=args.cell)
-    elif args.what == "energy":
-        products.make_energy(args.traj, args.out)
+    products.make_products(args.traj, dict(zip(args.what, args.out)), times=args.times,
+                           cell=args.cell)
     return 0
 
 
@@ -271,10 +272,12 @@ def add_commands(sub):
     pb.add_argument("--plot", required=True)
     pb.add_argument("--summary", required=True)
     pb.set_defaults(handler=_bench)
-    pa = sub.add_parser("analyse", help="derive a CF NetCDF product from a trajectory")
-    pa.add_argument("what", choices=("front", "profiles", "fields", "energy"))
+    pa = sub.add_parser("analyse", help="derive CF NetCDF products from a trajectory (read once)")
+    pa.add_argument("what", nargs="+", choices=PRODUCT_NAMES, metavar="PRODUCT",
+                    help=f"one or more of {', '.join(PRODUCT_NAMES)}")
     pa.add_argument("traj", help="trajectory NetCDF written by mfisph run")
-    pa.add_argument("--out", required=True)
+    pa.add_argument("--out", required=True, nargs="+",
+                    help="one output path per product, in the products' order")
     pa.add_argument("--times", type=float, nargs="+",
                     help="snapshot times, s (default: the run's scene snapshots)")
     pa.add_argument("--cell", type=float,

@@ -149,6 +149,8 @@ def test_existing_result_is_never_overwritten(tmp_path):
     (["run", SCENE, "--out", "/proc/forbidden/x.nc"], "cannot"),
     (["analyse", "front", str(SCENES / "lock_exchange.yaml"), "--out", "f.nc"],
      "not a readable NetCDF"),
+    (["analyse", "front", "energy", "t.nc", "--out", "f.nc"], "one path per product"),
+    (["analyse", "front", "front", "t.nc", "--out", "f.nc", "g.nc"], "named twice"),
 ])
 def test_bad_input_gets_one_line_and_exit_2(args, needle, tmp_path):
     res = subprocess.run([sys.executable, "-m", "mfisph.cli", *args], capture_output=True,
