@@ -186,6 +186,28 @@ class Numerics:
         internal seiche damps 20.1 / 8.2 % per half period at dx = 0.01 / 0.005 (13.5 / 7.8)
         (``docs/results.md``). Closed boxes have no free surface and are unaffected; the exact
         projection has renormalised surface rows of its own (:mod:`mfisph.ppe.projection`).
+    free_surface_pressure : str
+        How the free-surface particles (paper 4.2) enter the compact PPE. ``"dirichlet"``: they
+        hold P = 0, at their own centres, dx/2 below the water line of the starting lattice.
+        ``"extrapolated"``: they solve a PPE row of their own whose missing neighbours' pressure
+        is extrapolated linearly to P = 0 at dx/2 above the particle along the support's
+        outward normal, and take the pressure gradient with the same missing neighbours
+        (:class:`~mfisph.physics.terms.ExtrapolatedSurface`; ``surface_gradient`` then does not
+        act); a hydrostatic pressure meets those rows on the starting lattice and holds the top
+        row up with g (the Dirichlet rows with the bulk form: about half). Default
+        ``"dirichlet"``. Measured with ``"extrapolated"`` against it (the other defaults, SPS
+        where the scene has it): still tank at dx = 0.01 to 5 s, peak speed 0.060 against
+        0.126 m/s, median at the end 0.0137 against 0.0126 m/s (the bulk's particle-scale
+        jitter, 90 % of the kinetic energy below a 5 dx cell, is not the surface's); two layers
+        at rest at dx = 0.01 to 5 s 0.060 against 0.127 m/s, at dx = 0.02 to 20 s 0.093 against
+        0.281 m/s; standing wave damping 2.2 / 2.1 % per half period at dx = 0.02 / 0.01
+        against 4.3 / 2.9 %; the lock exchange to 2.155 s -14.3 / -4.3 / +0.0 % off the
+        two-layer theory at dx = 0.02 / 0.01 / 0.005 against -5.9 / -4.5 / -0.8 % (dx = 0.02
+        outside the output-interval spread of -5.3 ... -8.3 %), energy gains 0.00 / 0.00 / 0.51
+        % against 0.00 / 0.00 / 0.29 %, deep clamps in 3 / 8 / 71 steps against 18 / 45 / 232,
+        the wall guard 8 / 35 / 15 against 71 / 0 / 20 times; the internal seiche damps 14.7 / 7.8 % per half period at dx = 0.01 / 0.005 against
+        12.1 / 8.2 %, and the wall guard fires 863 times on the ramp at dx = 0.01 against 693
+        (``docs/results.md``). Not the default: the coarse front and the ramp's wall get worse. Closed boxes and the exact projection are unaffected.
     position_update : str
         ``"central"``: r(t+dt) = r + (u + u(t+dt))/2 dt, the paper's eq 9; ``"projected"``:
         r(t+dt) = r + u(t+dt) dt, the positions whose density the PPE corrected.
@@ -352,6 +374,7 @@ class Numerics:
     projection: str = "compact"
     pressure_gradient: str = "local_symmetric"
     surface_gradient: str = "bulk"
+    free_surface_pressure: str = "dirichlet"
     density_reinit: float = 0.02
     density_reinit_target: str = "moved"
     density_timescale: str = "body_force"
@@ -382,7 +405,9 @@ class Numerics:
     def inactive(self, free_surface: bool = True) -> set:
         """Names of the settings that have no effect under the others (and, with
         ``free_surface`` False, in a closed box)."""
-        off = set() if free_surface else {"surface_gradient"}
+        off = set() if free_surface else {"surface_gradient", "free_surface_pressure"}
+        if self.free_surface_pressure == "extrapolated":
+            off.add("surface_gradient")
         if self.ppe_source != "density":
             off.add("compression_only")
         else:
@@ -393,7 +418,7 @@ class Numerics:
             off.update({"ppe_solver", "ppe_rtol", "ppe_maxiter", "ppe_amg_theta",
                         "ppe_amg_prolongation",
                         "ppe_rebuild_every", "pressure_gradient", "pressure_floor",
-                        "wall_density", "surface_gradient"})
+                        "wall_density", "surface_gradient", "free_surface_pressure"})
         elif self.ppe_solver != "amg":
             off.update({"ppe_rebuild_every", "ppe_rtol", "ppe_maxiter", "ppe_amg_theta",
                         "ppe_amg_prolongation"})
@@ -411,6 +436,7 @@ CHOICES = {
     "projection": ("compact", "exact"),
     "pressure_gradient": ("local_symmetric", "volume_symmetric", "difference"),
     "surface_gradient": ("bulk", "renormalised"),
+    "free_surface_pressure": ("dirichlet", "extrapolated"),
     "pressure_floor": ("everywhere", "near_surface", "none"),
     "wall_surface": ("fill", "dry"),
     "wall_density": ("integrated", "rest", "summed"),

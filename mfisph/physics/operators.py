@@ -9,6 +9,8 @@ deterministic under ``prange``.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit, prange
 
@@ -409,3 +411,74 @@ def highest_fluid_neighbour(offsets, nbr, height, is_fluid):
                 top = height[b]
         out[a] = top
     return out
+
+
+@njit(cache=True, parallel=True)
+def surface_extrapolation(offsets, nbr, rx, ry, dwr, vol, rho, selected, delta):
+    """The eq-12 Laplacian row of a free-surface particle completed by its missing neighbours,
+    whose pressure is extrapolated linearly to P = 0 at ``delta`` (m) above the particle along
+    the outward normal n: P_g = P_a (1 - s_n / delta), s_n the missing neighbour's height over
+    a along n. On a full support sum_b c_ab (r_b - r_a) vanishes, so the missing neighbours'
+    sum_g c_ag (P_a - P_g) = (P_a / delta) n . sum_g c_ag (r_g - r_a) equals
+    (P_a / delta) |S_a| with S_a = sum_b c_ab (r_a - r_b) over the actual neighbours and
+    n = S_a / |S_a| (c_ab = -V_b 4/(rho_a + rho_b) F_ab > 0, the row's coefficients). Returns
+    the extra diagonal |S_a| / delta (m/kg, the PPE's diagonal: times Pa it gives 1/s^2) and the
+    normal (nx, ny), zero where not ``selected``. The normal is the support's: exact for a flat
+    surface on the lattice, the kernel-weighted mean direction of the missing neighbours
+    elsewhere."""
+    n = selected.shape[0]
+    extra = np.zeros(n)
+    nx = np.zeros(n)
+    ny = np.zeros(n)
+    for a in prange(n):
+        if not selected[a]:
+            continue
+        sx = 0.0
+        sy = 0.0
+        for k in range(offsets[a], offsets[a + 1]):
+            b = nbr[k]
+            c = -vol[b] * 4.0 / (rho[a] + rho[b]) * dwr[k]
+            sx += c * rx[k]
+            sy += c * ry[k]
+        s = math.sqrt(sx * sx + sy * sy)
+        if s > 0.0:
+            extra[a] = s / delta
+            nx[a] = sx / s
+            ny[a] = sy / s
+    return extra, nx, ny
+
+
+@njit(cache=True, parallel=True)
+def extrapolated_surface_acceleration(offsets, nbr, rx, ry, dwr, vol, rho, p, selected,
+                                      nx, ny, delta, moment):
+    """-(1/rho) grad P on the ``selected`` free-surface particles with the missing
+    neighbours' pressure extrapolated to P = 0 at ``delta`` above the particle along (nx, ny)
+    (:func:`surface_extrapolation`), m/s^2: sum_b V_b (P_b - P_a) grad W over the actual
+    neighbours plus the missing ones', -(P_a / delta) (moment n - sum_b V_b s_n grad W), where
+    ``moment`` is the full lattice's sum V (r_b - r_a) . n grad W along n (1 for an exact
+    kernel)."""
+    nf = selected.shape[0]
+    ax = np.zeros(nf)
+    ay = np.zeros(nf)
+    for a in prange(nf):
+        if not selected[a]:
+            continue
+        gx = 0.0
+        gy = 0.0
+        mx = 0.0
+        my = 0.0
+        for k in range(offsets[a], offsets[a + 1]):
+            b = nbr[k]
+            f = vol[b] * dwr[k]
+            gx += f * (p[b] - p[a]) * rx[k]
+            gy += f * (p[b] - p[a]) * ry[k]
+            s_n = -(rx[k] * nx[a] + ry[k] * ny[a])  # (r_b - r_a) . n
+            mx += f * s_n * rx[k]
+            my += f * s_n * ry[k]
+        q = p[a] / delta
+        gx -= q * (moment * nx[a] - mx)
+        gy -= q * (moment * ny[a] - my)
+        ax[a] = -gx / rho[a]
+        ay[a] = -gy / rho[a]
+    return ax, ay
+

@@ -29,6 +29,7 @@ from numba import njit, prange
 
 from mfisph.case.particles import KIND_DUMMY, KIND_FLUID, KIND_WALL, solid_normals
 from mfisph.physics.operators import (
+    extrapolated_surface_acceleration,
     fluid_solid_density,
     highest_fluid_neighbour,
     number_density_gradient,
@@ -36,6 +37,7 @@ from mfisph.physics.operators import (
     renormalised_pressure_acceleration,
     shifting_displacement,
     solid_velocity,
+    surface_extrapolation,
     velocity_divergence,
 )
 from mfisph.physics.surfaces import interface_flags, near_surface
@@ -359,26 +361,82 @@ def _dummy_pressure(p, kind, parent):
             p[i] = p[parent[i]]
 
 
+class DirichletSurface:
+    """P = 0 on the free-surface particles (paper 4.2; ``free_surface_pressure = dirichlet``):
+    their PPE rows keep only the diagonal, and the pressure gradient there is the bulk form's
+    (or ``surface_gradient``'s)."""
+
+    def __init__(self, ps):
+        self.no_extra = np.zeros(ps.n)
+
+    def rows(self, ps, nb, geom, surface):
+        """(the particles held at P = 0, the extra diagonal of every row)."""
+        return surface, self.no_extra
+
+    @staticmethod
+    def acceleration(ps, nb, geom, surface, ax, ay):
+        return ax, ay
+
+
+class ExtrapolatedSurface:
+    """The free-surface fluid particles solve a PPE row of their own, completed by their
+    missing neighbours, whose pressure is extrapolated linearly to P = 0 at ``delta`` (dx/2:
+    the water line of the starting lattice) above the particle along the support's outward
+    normal (``free_surface_pressure = extrapolated``;
+    :func:`~mfisph.physics.operators.surface_extrapolation`), and take the pressure gradient
+    with the same missing neighbours
+    (:func:`~mfisph.physics.operators.extrapolated_surface_acceleration`). On the starting
+    lattice a hydrostatic pressure satisfies those rows and gives the top row g, where P = 0
+    and the bulk form give it about half. Wall particles above the water (``wall_surface``)
+    still hold P = 0."""
+
+    def __init__(self, ps, delta: float, moment: float):
+        self.delta = delta
+        self.moment = moment
+        self.fluid = ps.kind == KIND_FLUID
+
+    def rows(self, ps, nb, geom, surface):
+        selected = surface & self.fluid
+        extra, _, _ = surface_extrapolation(*nb, *geom[:2], geom[3], ps.vol, ps.rho, selected,
+                                            self.delta)
+        return surface & ~self.fluid, extra
+
+    def acceleration(self, ps, nb, geom, surface, ax, ay):
+        nf = ps.nfluid
+        selected = surface & self.fluid
+        _, nx, ny = surface_extrapolation(*nb, *geom[:2], geom[3], ps.vol, ps.rho, selected,
+                                          self.delta)
+        sx, sy = extrapolated_surface_acceleration(*nb, *geom[:2], geom[3], ps.vol, ps.rho,
+                                                   ps.p, selected[:nf], nx, ny, self.delta,
+                                                   self.moment)
+        return np.where(selected[:nf], sx, ax), np.where(selected[:nf], sy, ay)
+
+
 class PressureEquation:
     """The unified PPE on every fluid and wall particle (the rows are fixed for a run, in
     particle order; dummies mirror their wall parent) and its solver."""
 
-    def __init__(self, ps, solver: PressureSolver):
+    def __init__(self, ps, solver: PressureSolver, surface_rows=None):
         self.solver = solver
+        self.surface_rows = surface_rows if surface_rows is not None else DirichletSurface(ps)
         self.row_particle = np.flatnonzero(ps.kind != KIND_DUMMY).astype(np.int64)
         self.row_of = np.full(ps.n, -1, dtype=np.int64)
         self.row_of[self.row_particle] = np.arange(self.row_particle.shape[0])
+        self.dirichlet = None
 
     def assemble(self, ps, nb, geom, surface, source):
+        self.dirichlet, extra = self.surface_rows.rows(ps, nb, geom, surface)
         return assemble(*nb, geom[3], ps.vol, ps.rho, ps.kind, ps.parent, self.row_of,
-                        surface, source, self.row_particle.shape[0], self.row_particle)
+                        self.dirichlet, source, self.row_particle.shape[0], self.row_particle,
+                        extra)
 
     def solve(self, ps, system, surface, step):
-        """Solve and write P into the particles (0 on the surface); returns the solution."""
+        """Solve and write P into the particles (0 on the Dirichlet rows); returns the
+        solution."""
         sol = self.solver.solve(*system, step)
         ps.p[:] = 0.0
         ps.p[self.row_particle] = sol.p
-        ps.p[surface] = 0.0
+        ps.p[self.dirichlet] = 0.0
         return sol
 
     @staticmethod
@@ -465,14 +523,17 @@ class PressureGradient:
     """A surface particle whose moment matrix has a smallest eigenvalue below this keeps the
     bulk form (the lattice's top row has 0.50, a wall corner of the surface 0.58)."""
 
-    def __init__(self, form: str, renormalise_surface: bool = False):
+    def __init__(self, form: str, renormalise_surface: bool = False, surface_rows=None):
         self.symmetric, self.local_base = self.FORMS[form]
         self.renormalise_surface = renormalise_surface
+        self.surface_rows = surface_rows
 
     def acceleration(self, ps, nb, geom, surface):
         nf = ps.nfluid
         ax, ay = pressure_acceleration(*nb, *geom[:2], geom[3], ps.vol, ps.rho, ps.p,
                                        nf, self.symmetric, self.local_base)
+        if self.surface_rows is not None:
+            ax, ay = self.surface_rows.acceleration(ps, nb, geom, surface, ax, ay)
         if self.renormalise_surface:
             sx, sy, done = renormalised_pressure_acceleration(
                 *nb, *geom[:2], geom[3], ps.vol, ps.rho, ps.p, surface[:nf],

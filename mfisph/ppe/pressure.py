@@ -12,7 +12,10 @@ read as compression and make spurious interface pressure.
 
 The rows are fixed for a whole run: every fluid and wall particle, in particle order.
 Free-surface particles (paper 4.2) are Dirichlet rows, P = 0: their row keeps only its
-diagonal and their column is dropped from the other rows (P = 0 is known). Keeping them as
+diagonal and their column is dropped from the other rows (P = 0 is known); with
+``free_surface_pressure = extrapolated`` they are full rows whose missing neighbours add to the
+diagonal (:class:`~mfisph.physics.terms.ExtrapolatedSurface`), and only the dry wall particles
+hold P = 0. Keeping them as
 rows, rather than removing them, keeps the matrix size constant as the surface moves, so
 one AMG hierarchy serves many steps (:class:`PressureSolver`). Dummy particles behind the
 wall are not unknowns: they mirror their wall parent's pressure (Shao & Lo 2003), so their
@@ -43,11 +46,14 @@ class PressureSolveError(RuntimeError):
 
 @njit(cache=True, parallel=True)
 def assemble(offsets, nbr, dwr, vol, rho, kind, parent, row_of, dirichlet, source, nrows,
-             row_particle):
+             row_particle, extra_diag):
     """The PPE (eq 7 with the eq-12 Laplacian) as CSR arrays and right-hand side.
 
     ``source`` is the right-hand side of eq 7, div(grad P / rho) = source (1/s^2), per
-    particle; ``dirichlet`` marks the particles held at P = 0. Returns (indptr, indices,
+    particle; ``dirichlet`` marks the particles held at P = 0; ``extra_diag`` (m^3/kg per
+    m^2, zero in the bulk) is added to each row's diagonal: the missing neighbours of a
+    free-surface row whose pressure is extrapolated
+    (:class:`~mfisph.physics.terms.ExtrapolatedSurface`). Returns (indptr, indices,
     data, rhs) with sorted, duplicate-free columns in every row (dummies of one wall particle
     are merged into its column), ready for ``scipy.sparse.csr_matrix`` without conversion.
     Sign convention: the matrix is the negative Laplacian, so it has a positive diagonal and
@@ -92,6 +98,7 @@ def assemble(offsets, nbr, dwr, vol, rho, kind, parent, row_of, dirichlet, sourc
             cols[lo + j] = target
             vals[lo + j] = -c
             m += 1
+        diag += extra_diag[a]
         j = m
         while j > 0 and cols[lo + j - 1] > r:
             j -= 1

@@ -33,7 +33,7 @@ from mfisph.case.particles import (
     solid_layers,
 )
 from mfisph.defaults import Numerics
-from mfisph.physics.kernels import KERNELS, kernel_w
+from mfisph.physics.kernels import KERNELS, kernel_dw, kernel_w
 from mfisph.physics.neighbours import find_neighbours
 from mfisph.physics.operators import (
     number_density,
@@ -45,7 +45,9 @@ from mfisph.physics.terms import (
     FLOORS,
     CentralUpdate,
     CompactProjection,
+    DirichletSurface,
     ExactProjection,
+    ExtrapolatedSurface,
     FickianShifting,
     FreeSurface,
     InterfaceFlags,
@@ -105,6 +107,21 @@ def rest_number_density(h_over_dx: float, dx: float, code: int) -> float:
     return n0
 
 
+def lattice_moment(h_over_dx, dx, code):
+    """-sum_b V_b (y_b - y_a)^2 F_ab over the full square lattice around a particle, F =
+    (dW/dr)/r: the gradient sum's response to a unit linear field (1 for an exact kernel
+    gradient; 0.997 for the Wendland kernel at h = 1.5 dx)."""
+    h = h_over_dx * dx
+    reach = int(math.ceil(2 * h_over_dx)) + 1
+    s = 0.0
+    for i in range(-reach, reach + 1):
+        for j in range(-reach, reach + 1):
+            r = math.hypot(i * dx, j * dx)
+            if r > 0.0:
+                s -= dx * dx * (j * dx) ** 2 * kernel_dw(r, h, code) / r
+    return s
+
+
 @dataclass
 class Model:
     """Everything fixed for a run: particles, parameters and the terms of the step."""
@@ -142,6 +159,10 @@ class Model:
         h = num.h_over_dx * dx
         n0 = rest_number_density(num.h_over_dx, dx, KERNELS[num.kernel])
         densities = [f.density for f in scene.fluids]
+        surface_rows = (ExtrapolatedSurface(ps, 0.5 * dx, lattice_moment(num.h_over_dx, dx,
+                                                                          KERNELS[num.kernel]))
+                        if scene.free_surface and num.free_surface_pressure == "extrapolated"
+                        else DirichletSurface(ps))
         surface = (FreeSurface(num.free_surface_threshold, n0, num.wall_surface == "dry", dx,
                                scene.gravity)
                    if scene.free_surface
@@ -156,12 +177,14 @@ class Model:
                             PressureEquation(ps, PressureSolver(
                                 num.ppe_solver, num.ppe_rtol, num.ppe_maxiter,
                                 num.ppe_rebuild_every, num.ppe_amg_theta,
-                                num.ppe_amg_prolongation == "filtered")),
+                                num.ppe_amg_prolongation == "filtered"), surface_rows),
                             FLOORS[num.pressure_floor](ps.kind != KIND_DUMMY),
                             PressureGradient(num.pressure_gradient,
                                              renormalise_surface=(
                                                  scene.free_surface
-                                                 and num.surface_gradient == "renormalised")),
+                                                 and num.surface_gradient == "renormalised"
+                                                 and num.free_surface_pressure == "dirichlet"),
+                                             surface_rows=surface_rows),
                             surface.gauge)),
             position=CentralUpdate() if num.position_update == "central" else ProjectedUpdate(),
             shifting=FickianShifting(num.shifting, h) if num.shifting > 0.0 else NoShifting(),

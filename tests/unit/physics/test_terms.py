@@ -422,3 +422,82 @@ def test_a_surface_particle_with_a_thin_support_keeps_the_bulk_gradient():
     assert not done.any() and np.all(ax == 0.0)
     bx, _ = pressure_acceleration(offsets, nbr, rx, ry, dwr, vol, rho, p, 2, True, True)
     assert np.all(np.isfinite(bx))
+
+
+def _still_lattice(**numerics):
+    m = model("still_tank", dx=0.02, **numerics)
+    nb, geom = m.locate("neighbours")
+    _, _, surface = m.densities(nb, geom)
+    return m, m.particles, nb, geom, surface
+
+
+def test_extrapolated_surface_rows_hold_the_hydrostatic_lattice():
+    """The still tank's starting lattice with the hydrostatic P = rho g (H - y) (zero at the
+    water line H, dx/2 above the top row): a linear pressure has no Laplacian, so every
+    extrapolated top-row equation is met with a zero source away from the side walls
+    (residual under 1e-9 of its diagonal term); the Dirichlet rows hold P = 0 instead, and the
+    extrapolated rows are the only ones that change."""
+    rho, g, H = 1000.0, 9.81, 0.2
+    m, ps, nb, geom, surface = _still_lattice(free_surface_pressure="extrapolated")
+    d = model("still_tank", dx=0.02)
+    assert isinstance(m.ppe.surface_rows, T.ExtrapolatedSurface)
+    assert isinstance(d.ppe.surface_rows, T.DirichletSurface)
+    src = np.zeros(ps.n)
+    import scipy.sparse as sp
+
+    def matrix(mod):
+        ip, ix, data, _ = mod.ppe.assemble(ps, nb, geom, surface, src)
+        n = ip.shape[0] - 1
+        return sp.csr_matrix((data, ix, ip), shape=(n, n))
+
+    A, D = matrix(m), matrix(d)
+    rows = m.ppe.row_particle
+    p = rho * g * (H - ps.y[rows])
+    top = surface[rows] & (ps.kind[rows] == 0)
+    mid = top & (ps.x[rows] > 0.1) & (ps.x[rows] < 0.4)
+    assert mid.sum() >= 10
+    r = A @ p
+    assert np.abs(r[mid]).max() < 1e-9 * (A.diagonal()[mid] * p[mid]).min()
+    assert D[top].nnz == top.sum()  # Dirichlet: diagonal-only rows
+    # rows that neither are top rows nor couple to one are the same in both
+    far = ~top & (np.abs(A[:, top]).sum(axis=1).A1 == 0)
+    assert far.sum() > 0.5 * len(rows) and abs(A[far] - D[far]).sum() == 0.0
+
+
+def test_extrapolated_surface_gradient_holds_the_top_row_up():
+    """The same lattice and hydrostatic pressure: the extrapolated surface gives the top row
+    -grad P / rho = g (within 0.5 %: the kernel's lattice moment is 0.997), where the bulk form
+    with P = 0 on the surface gives it about half; the bulk particles are untouched."""
+    rho, g, H = 1000.0, 9.81, 0.2
+    m, ps, nb, geom, surface = _still_lattice(free_surface_pressure="extrapolated")
+    d = model("still_tank", dx=0.02)
+    nf = ps.nfluid
+    top = surface[:nf]
+    mid = top & (ps.x[:nf] > 0.1) & (ps.x[:nf] < 0.4)
+    ps.p[:] = rho * g * (H - ps.y)
+    ax, ay = m.projection.acceleration(ps, nb, geom, surface)
+    bx, by = d.projection.acceleration(ps, nb, geom, surface)
+    np.testing.assert_allclose(ay[mid], g, rtol=5e-3)
+    np.testing.assert_allclose(ax[mid], 0.0, atol=1e-6 * g)
+    ps.p[surface] = 0.0
+    _, by0 = d.projection.acceleration(ps, nb, geom, surface)
+    assert np.all((by0[mid] > 0.4 * g) & (by0[mid] < 0.75 * g))
+    assert np.array_equal(ay[~top], by[~top]) and np.array_equal(ax[~top], bx[~top])
+
+
+def test_free_surface_pressure_resolves_from_the_scene():
+    """Chosen once from the scene: a closed box has no free surface (Dirichlet rows only for
+    its pinned level), and the attributes name the option only where it acts; with the
+    extrapolated surface, ``surface_gradient`` does not act and is left out."""
+    m = model(free_surface_pressure="extrapolated")
+    assert isinstance(m.ppe.surface_rows, T.ExtrapolatedSurface)
+    assert m.projection.gradient.surface_rows is m.ppe.surface_rows
+    attrs = m.numerics.as_attrs()
+    assert attrs["numerics_free_surface_pressure"] == "extrapolated"
+    assert "numerics_surface_gradient" not in attrs
+    closed = model("lock_exchange_lid", free_surface_pressure="extrapolated")
+    assert isinstance(closed.ppe.surface_rows, T.DirichletSurface)
+    assert "numerics_free_surface_pressure" not in closed.numerics.as_attrs(free_surface=False)
+    assert model().numerics.as_attrs()["numerics_free_surface_pressure"] == "dirichlet"
+    assert not model(free_surface_pressure="extrapolated",
+                     surface_gradient="renormalised").projection.gradient.renormalise_surface

@@ -27,7 +27,8 @@ def _system(dx=0.02, source=None, surface_rows=()):
     dirichlet = np.zeros(ps.n, dtype=bool)
     dirichlet[list(surface_rows)] = True
     ip, ix, data, rhs = assemble(*nb, geom[3], ps.vol, ps.rho, ps.kind, ps.parent, m.ppe.row_of,
-                                 dirichlet, src, m.ppe.row_particle.shape[0], m.ppe.row_particle)
+                                 dirichlet, src, m.ppe.row_particle.shape[0], m.ppe.row_particle,
+                                 np.zeros(ps.n))
     A = sp.csr_matrix((data, ix, ip), shape=(rhs.shape[0],) * 2)
     return m, A, rhs, dirichlet
 
