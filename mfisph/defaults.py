@@ -191,23 +191,21 @@ class Numerics:
         hold P = 0, at their own centres, dx/2 below the water line of the starting lattice.
         ``"extrapolated"``: they solve a PPE row of their own whose missing neighbours' pressure
         is extrapolated linearly to P = 0 at dx/2 above the particle along the support's
-        outward normal, and take the pressure gradient with the same missing neighbours
-        (:class:`~mfisph.physics.terms.ExtrapolatedSurface`; ``surface_gradient`` then does not
-        act); a hydrostatic pressure meets those rows on the starting lattice and holds the top
-        row up with g (the Dirichlet rows with the bulk form: about half). Default
-        ``"dirichlet"``. Measured with ``"extrapolated"`` against it (the other defaults, SPS
-        where the scene has it): still tank at dx = 0.01 to 5 s, peak speed 0.060 against
-        0.126 m/s, median at the end 0.0137 against 0.0126 m/s (the bulk's particle-scale
-        jitter, 90 % of the kinetic energy below a 5 dx cell, is not the surface's); two layers
-        at rest at dx = 0.01 to 5 s 0.060 against 0.127 m/s, at dx = 0.02 to 20 s 0.093 against
-        0.281 m/s; standing wave damping 2.2 / 2.1 % per half period at dx = 0.02 / 0.01
-        against 4.3 / 2.9 %; the lock exchange to 2.155 s -14.3 / -4.3 / +0.0 % off the
-        two-layer theory at dx = 0.02 / 0.01 / 0.005 against -5.9 / -4.5 / -0.8 % (dx = 0.02
-        outside the output-interval spread of -5.3 ... -8.3 %), energy gains 0.00 / 0.00 / 0.51
-        % against 0.00 / 0.00 / 0.29 %, deep clamps in 3 / 8 / 71 steps against 18 / 45 / 232,
-        the wall guard 8 / 35 / 15 against 71 / 0 / 20 times; the internal seiche damps 14.7 / 7.8 % per half period at dx = 0.01 / 0.005 against
-        12.1 / 8.2 %, and the wall guard fires 863 times on the ramp at dx = 0.01 against 693
-        (``docs/results.md``). Not the default: the coarse front and the ramp's wall get worse. Closed boxes and the exact projection are unaffected.
+        outward normal, and take the difference form of the pressure gradient completed by the
+        same missing neighbours instead of ``pressure_gradient``'s (``surface_gradient`` then
+        does not act); a surface particle with a thin support (spray, a jet) keeps P = 0
+        (:class:`~mfisph.physics.terms.ExtrapolatedSurface`). A hydrostatic pressure meets those
+        rows on the starting lattice and holds the top row up with g (the Dirichlet rows with
+        the bulk form: about half). Default ``"dirichlet"``. Measured with ``"extrapolated"``
+        against it (``docs/results.md``, the other defaults, SPS where the scene has it): still
+        water and two layers at rest keep half the peak speed (still tank at dx = 0.01 to 5 s:
+        0.065 against 0.126 m/s), the standing wave loses 2.7 instead of 4.3 % per half period
+        at dx = 0.02, deep clamps are 3-9x rarer; the lock exchange's front is as close at
+        dx = 0.01 and 0.005 (-4.2 / +1.2 % against -4.5 / -0.8 %) but slower at dx = 0.02
+        (median -8.6 against -5.8 % over five output intervals), the energy gain at dx = 0.005
+        is 0.60 against 0.29 %, and the wall guard fires more (ramp 955 against 693). Not the
+        default: the coarse front, that energy and the wall guard get worse. Closed boxes and
+        the exact projection are unaffected.
     position_update : str
         ``"central"``: r(t+dt) = r + (u + u(t+dt))/2 dt, the paper's eq 9; ``"projected"``:
         r(t+dt) = r + u(t+dt) dt, the positions whose density the PPE corrected.

@@ -245,7 +245,7 @@ def fig_ramp_setup(traj, out):
     ds = open_trajectory(traj)
     fig, ax = plt.subplots(figsize=(9, 3.0))
     ax.scatter(ds["solid_x"].values, ds["solid_y"].values, s=1.2, c="0.35", lw=0,
-               marker="s", label="walls (solid particles)")
+               rasterized=True, marker="s", label="walls (solid particles)")
     m = fluid_mask(ds)
     x0, y0 = ds["x"].values[0][m], ds["y"].values[0][m]
     _particles(ax, ds, 0, size=1.5)

@@ -1,7 +1,8 @@
 """Derived CF NetCDF products of a trajectory: front series, profiles, gridded fields, energy.
 
-Each ``make_*`` function reads one trajectory and writes one small CF-1.11 file atomically
-(``.partial`` then rename). The pipeline calls them through ``mfisph analyse``.
+:func:`make_products` reads one trajectory once and writes each product asked for as a small
+CF-1.11 file, atomically (``.partial`` then rename), after all of them have been computed. The
+pipeline calls it through ``mfisph analyse``.
 """
 
 from __future__ import annotations
@@ -104,13 +105,20 @@ def make_products(traj, outs, times=None, cell=None, heavy=0):
     if unknown:
         raise ValueError(f"unknown product(s) {', '.join(unknown)}; choose from "
                          f"{', '.join(PRODUCTS)}")
+    paths = [Path(o).resolve() for o in outs.values()]
+    if len(set(paths)) != len(paths):
+        raise ValueError("two products would be written to the same file")
+    if Path(traj).resolve() in paths:
+        raise ValueError(f"{traj}: an output path is the trajectory itself")
     ds = open_trajectory(traj)
     try:
-        for name, out in outs.items():
-            _write(_identify(PRODUCTS[name](ds, times=times, cell=cell, heavy=heavy), ds,
-                             traj), out)
+        # every product before any file: a failing one leaves no partial set behind
+        made = {name: _identify(PRODUCTS[name](ds, times=times, cell=cell, heavy=heavy), ds,
+                                traj) for name in outs}
     finally:
         ds.close()
+    for name, res in made.items():
+        _write(res, outs[name])
 
 
 def front_dataset(ds, heavy=0) -> xr.Dataset:

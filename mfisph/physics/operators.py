@@ -14,6 +14,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from mfisph.case.particles import KIND_DUMMY
 from mfisph.physics.kernels import kernel_dw, kernel_w
 
 
@@ -413,50 +414,73 @@ def highest_fluid_neighbour(offsets, nbr, height, is_fluid):
     return out
 
 
+@njit(cache=True, inline="always")
+def _held(b, kind, parent, held):
+    """Whether neighbour b's pressure is a held P = 0 (a Dirichlet wall particle, or a dummy
+    mirroring one)."""
+    q = parent[b] if kind[b] == KIND_DUMMY else b
+    return held[q]
+
+
 @njit(cache=True, parallel=True)
-def surface_extrapolation(offsets, nbr, rx, ry, dwr, vol, rho, selected, delta):
+def surface_extrapolation(offsets, nbr, rx, ry, dwr, vol, rho, kind, parent, held, selected,
+                          delta, full_sum, min_fill):
     """The eq-12 Laplacian row of a free-surface particle completed by its missing neighbours,
     whose pressure is extrapolated linearly to P = 0 at ``delta`` (m) above the particle along
     the outward normal n: P_g = P_a (1 - s_n / delta), s_n the missing neighbour's height over
-    a along n. On a full support sum_b c_ab (r_b - r_a) vanishes, so the missing neighbours'
-    sum_g c_ag (P_a - P_g) = (P_a / delta) n . sum_g c_ag (r_g - r_a) equals
-    (P_a / delta) |S_a| with S_a = sum_b c_ab (r_a - r_b) over the actual neighbours and
-    n = S_a / |S_a| (c_ab = -V_b 4/(rho_a + rho_b) F_ab > 0, the row's coefficients). Returns
-    the extra diagonal |S_a| / delta (m/kg, the PPE's diagonal: times Pa it gives 1/s^2) and the
-    normal (nx, ny), zero where not ``selected``. The normal is the support's: exact for a flat
-    surface on the lattice, the kernel-weighted mean direction of the missing neighbours
-    elsewhere."""
+    a along n. A neighbour that holds P = 0 (``held``: a wall particle above the water, or a
+    dummy mirroring one) counts as missing too. On a full support sum_b c_ab (r_b - r_a)
+    vanishes, so the missing neighbours' sum_g c_ag (P_a - P_g) = (P_a / delta) n . sum_g
+    c_ag (r_g - r_a) equals (P_a / delta) |S_a| with S_a = sum_b c_ab (r_a - r_b) over the
+    present neighbours and n = S_a / |S_a| (c_ab = -V_b 4/(rho_a + rho_b) F_ab > 0, the row's
+    coefficients). A selected particle whose present neighbours' coefficient sum is below
+    ``min_fill`` of the full lattice's (``full_sum`` = -sum V F over the lattice, 1/m^2, times
+    2/rho_a: a thin jet, spray) keeps P = 0.
+
+    Returns (extra, nx, ny, extrapolated): ``extra`` (m/kg, the PPE's diagonal: times Pa it
+    gives 1/s^2) added to the row's diagonal, which already holds the held neighbours'
+    coefficients, so that the row reads sum_present c_ab (P_a - P_b) + (|S_a| / delta) P_a;
+    the normal; and which rows are extrapolated (all zero / False elsewhere)."""
     n = selected.shape[0]
     extra = np.zeros(n)
     nx = np.zeros(n)
     ny = np.zeros(n)
+    done = np.zeros(n, dtype=np.bool_)
     for a in prange(n):
         if not selected[a]:
             continue
         sx = 0.0
         sy = 0.0
+        present = 0.0
+        held_sum = 0.0
         for k in range(offsets[a], offsets[a + 1]):
             b = nbr[k]
             c = -vol[b] * 4.0 / (rho[a] + rho[b]) * dwr[k]
+            if _held(b, kind, parent, held):
+                held_sum += c
+                continue
+            present += c
             sx += c * rx[k]
             sy += c * ry[k]
         s = math.sqrt(sx * sx + sy * sy)
-        if s > 0.0:
-            extra[a] = s / delta
-            nx[a] = sx / s
-            ny[a] = sy / s
-    return extra, nx, ny
+        if present < min_fill * 2.0 * full_sum / rho[a] or s == 0.0:
+            continue
+        extra[a] = s / delta - held_sum
+        nx[a] = sx / s
+        ny[a] = sy / s
+        done[a] = True
+    return extra, nx, ny, done
 
 
 @njit(cache=True, parallel=True)
-def extrapolated_surface_acceleration(offsets, nbr, rx, ry, dwr, vol, rho, p, selected,
-                                      nx, ny, delta, moment):
-    """-(1/rho) grad P on the ``selected`` free-surface particles with the missing
-    neighbours' pressure extrapolated to P = 0 at ``delta`` above the particle along (nx, ny)
-    (:func:`surface_extrapolation`), m/s^2: sum_b V_b (P_b - P_a) grad W over the actual
-    neighbours plus the missing ones', -(P_a / delta) (moment n - sum_b V_b s_n grad W), where
-    ``moment`` is the full lattice's sum V (r_b - r_a) . n grad W along n (1 for an exact
-    kernel)."""
+def extrapolated_surface_acceleration(offsets, nbr, rx, ry, dwr, vol, rho, p, kind, parent,
+                                      held, selected, nx, ny, delta, moment):
+    """-(1/rho) grad P on the ``selected`` free-surface particles (the first ones, fluid) with
+    the missing neighbours' pressure extrapolated to P = 0 at ``delta`` above the particle
+    along (nx, ny) (:func:`surface_extrapolation`; held neighbours count as missing), m/s^2:
+    the difference form sum_b V_b (P_b - P_a) grad W over the present neighbours plus the
+    missing ones', -(P_a / delta) (moment n - sum_b V_b s_n grad W), where ``moment`` is the
+    full lattice's sum V (r_b - r_a) . n grad W along n (1 for an exact kernel)."""
     nf = selected.shape[0]
     ax = np.zeros(nf)
     ay = np.zeros(nf)
@@ -469,6 +493,8 @@ def extrapolated_surface_acceleration(offsets, nbr, rx, ry, dwr, vol, rho, p, se
         my = 0.0
         for k in range(offsets[a], offsets[a + 1]):
             b = nbr[k]
+            if _held(b, kind, parent, held):
+                continue
             f = vol[b] * dwr[k]
             gx += f * (p[b] - p[a]) * rx[k]
             gy += f * (p[b] - p[a]) * ry[k]
@@ -481,4 +507,3 @@ def extrapolated_surface_acceleration(offsets, nbr, rx, ry, dwr, vol, rho, p, se
         ax[a] = -gx / rho[a]
         ay[a] = -gy / rho[a]
     return ax, ay
-

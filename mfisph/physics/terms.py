@@ -383,33 +383,45 @@ class ExtrapolatedSurface:
     missing neighbours, whose pressure is extrapolated linearly to P = 0 at ``delta`` (dx/2:
     the water line of the starting lattice) above the particle along the support's outward
     normal (``free_surface_pressure = extrapolated``;
-    :func:`~mfisph.physics.operators.surface_extrapolation`), and take the pressure gradient
-    with the same missing neighbours
-    (:func:`~mfisph.physics.operators.extrapolated_surface_acceleration`). On the starting
-    lattice a hydrostatic pressure satisfies those rows and gives the top row g, where P = 0
-    and the bulk form give it about half. Wall particles above the water (``wall_surface``)
-    still hold P = 0."""
+    :func:`~mfisph.physics.operators.surface_extrapolation`), and take the difference form of
+    the pressure gradient completed by the same missing neighbours
+    (:func:`~mfisph.physics.operators.extrapolated_surface_acceleration`) instead of
+    ``pressure_gradient``'s. Wall particles above the water (``wall_surface``) still hold
+    P = 0 and count as missing; a surface particle whose support holds less than
+    :attr:`MIN_FILL` of the lattice's coefficient sum (a thin jet, spray) keeps P = 0 and the
+    bulk gradient. On the starting lattice a hydrostatic pressure meets the extrapolated rows
+    and holds the top row up with g, next to the side walls too, where P = 0 and the bulk form
+    give it about half."""
 
-    def __init__(self, ps, delta: float, moment: float):
+    MIN_FILL = 0.5
+    """The top row of the lattice has 0.66 of the full support's coefficient sum."""
+
+    def __init__(self, ps, delta: float, moment: float, full_sum: float):
         self.delta = delta
         self.moment = moment
+        self.full_sum = full_sum
         self.fluid = ps.kind == KIND_FLUID
 
+    def _rows(self, ps, nb, geom, surface):
+        held = surface & ~self.fluid
+        return held, surface_extrapolation(*nb, *geom[:2], geom[3], ps.vol, ps.rho, ps.kind,
+                                           ps.parent, held, surface & self.fluid, self.delta,
+                                           self.full_sum, self.MIN_FILL)
+
     def rows(self, ps, nb, geom, surface):
-        selected = surface & self.fluid
-        extra, _, _ = surface_extrapolation(*nb, *geom[:2], geom[3], ps.vol, ps.rho, selected,
-                                            self.delta)
-        return surface & ~self.fluid, extra
+        """(the particles held at P = 0, the extra diagonal of every row)."""
+        _, (extra, _, _, done) = self._rows(ps, nb, geom, surface)
+        return surface & ~done, extra
 
     def acceleration(self, ps, nb, geom, surface, ax, ay):
         nf = ps.nfluid
-        selected = surface & self.fluid
-        _, nx, ny = surface_extrapolation(*nb, *geom[:2], geom[3], ps.vol, ps.rho, selected,
-                                          self.delta)
+        # the rows and normals again, at the same r* and neighbours as the PPE's: recomputed
+        # (one pass over the surface particles) rather than carried from phase to phase
+        held, (_, nx, ny, done) = self._rows(ps, nb, geom, surface)
         sx, sy = extrapolated_surface_acceleration(*nb, *geom[:2], geom[3], ps.vol, ps.rho,
-                                                   ps.p, selected[:nf], nx, ny, self.delta,
-                                                   self.moment)
-        return np.where(selected[:nf], sx, ax), np.where(selected[:nf], sy, ay)
+                                                   ps.p, ps.kind, ps.parent, held, done[:nf],
+                                                   nx, ny, self.delta, self.moment)
+        return np.where(done[:nf], sx, ax), np.where(done[:nf], sy, ay)
 
 
 class PressureEquation:
@@ -422,7 +434,7 @@ class PressureEquation:
         self.row_particle = np.flatnonzero(ps.kind != KIND_DUMMY).astype(np.int64)
         self.row_of = np.full(ps.n, -1, dtype=np.int64)
         self.row_of[self.row_particle] = np.arange(self.row_particle.shape[0])
-        self.dirichlet = None
+        self.dirichlet = None  # the rows held at P = 0 by the last assemble
 
     def assemble(self, ps, nb, geom, surface, source):
         self.dirichlet, extra = self.surface_rows.rows(ps, nb, geom, surface)
@@ -433,6 +445,8 @@ class PressureEquation:
     def solve(self, ps, system, surface, step):
         """Solve and write P into the particles (0 on the Dirichlet rows); returns the
         solution."""
+        if self.dirichlet is None:
+            raise RuntimeError("PressureEquation.solve before assemble")
         sol = self.solver.solve(*system, step)
         ps.p[:] = 0.0
         ps.p[self.row_particle] = sol.p
@@ -511,7 +525,10 @@ FLOORS = {"everywhere": ClampEverywhere, "near_surface": ClampNearSurface, "none
 
 class PressureGradient:
     """-(1/rho) grad P of the correction step (eq 8, 11) in the form ``pressure_gradient``
-    names (:func:`~mfisph.physics.operators.pressure_acceleration`); with ``renormalise_surface``
+    names (:func:`~mfisph.physics.operators.pressure_acceleration`); ``surface_rows``
+    (:class:`DirichletSurface`: nothing, :class:`ExtrapolatedSurface`: its own form on the
+    extrapolated surface particles) then replaces it where its rows say; with
+    ``renormalise_surface``
     (``surface_gradient = renormalised`` in a free-surface scene) the free-surface particles take
     the renormalised difference form instead
     (:func:`~mfisph.physics.operators.renormalised_pressure_acceleration`), exact for a linear

@@ -12,10 +12,10 @@ to round-off only on steps where neither acts. If the gradient were minus the ad
 source's divergence D, the pressure's work would be dt sum V P D u_m over every particle
 (fluid, wall, dummy), which the budget splits as ``t_old`` = dt/2 sum V P D u (the last step's
 velocity, as the new positions measure it) and ``t_new`` = dt/2 sum V P D u(t+dt) over the fluid
-rows off the free surface, and ``t_walls`` over the solid particles (D with the walls at rest, at
-the predicted positions the pressure was solved on). ``w_p_other`` = W_p - t_old - t_new -
-t_walls is the work of whatever part of the gradient is not that adjoint (the compact PPE's local
-base; the exact projection's renormalised surface rows).
+rows (a Dirichlet free-surface row holds P = 0 and adds nothing), and ``t_walls`` over the solid
+particles (D with the walls at rest, at the predicted positions the pressure was solved on).
+``w_p_other`` = W_p - t_old - t_new - t_walls is the work of whatever part of the gradient is not
+that adjoint (the compact PPE's local base; the renormalised or extrapolated surface rows).
 
 The budget holds the steps of this invocation (a resumed run's file starts at its resume step)
 and is written, atomically, when the run ends or fails.
@@ -90,9 +90,8 @@ class EnergyBudget:
         vp = 0.5 * dt * ps.vol * ps.p
         d_old = self._divergence(ps, nb, geom, u0, v0)
         d_new = self._divergence(ps, nb, geom, u1, v1)
-        rows = ~surface[:nf]
-        t_old = float(np.sum((vp[:nf] * d_old[:nf])[rows]))
-        t_new = float(np.sum((vp[:nf] * d_new[:nf])[rows]))
+        t_old = float(np.sum(vp[:nf] * d_old[:nf]))
+        t_new = float(np.sum(vp[:nf] * d_new[:nf]))
         t_walls = float(np.sum(vp[nf:] * (d_old[nf:] + d_new[nf:])))
         self._t += dt
         self.rows.append({"step": model.steps_done, "t": self._t, "dt": dt,

@@ -96,30 +96,33 @@ class Diagnostics:
     deep_clamp_steps: int = 0
 
 
+def _lattice_sum(h_over_dx: float, dx: float, term) -> float:
+    """sum of ``term(i, j, r, h)`` over the square lattice nodes (i dx, j dx) within the
+    support of a particle at the origin (r = their distance, m; the node itself included)."""
+    h = h_over_dx * dx
+    reach = int(math.ceil(2 * h_over_dx)) + 1
+    return sum(term(i, j, math.hypot(i * dx, j * dx), h)
+               for i in range(-reach, reach + 1) for j in range(-reach, reach + 1))
+
+
 def rest_number_density(h_over_dx: float, dx: float, code: int) -> float:
     """Full-support number density of the square lattice, 1/m^2: the rest state n0 of eq 7."""
-    h = h_over_dx * dx
-    reach = int(math.ceil(2 * h_over_dx)) + 1
-    n0 = 0.0
-    for i in range(-reach, reach + 1):
-        for j in range(-reach, reach + 1):
-            n0 += kernel_w(math.hypot(i * dx, j * dx), h, code)
-    return n0
+    return _lattice_sum(h_over_dx, dx, lambda i, j, r, h: kernel_w(r, h, code))
 
 
-def lattice_moment(h_over_dx, dx, code):
-    """-sum_b V_b (y_b - y_a)^2 F_ab over the full square lattice around a particle, F =
-    (dW/dr)/r: the gradient sum's response to a unit linear field (1 for an exact kernel
-    gradient; 0.997 for the Wendland kernel at h = 1.5 dx)."""
-    h = h_over_dx * dx
-    reach = int(math.ceil(2 * h_over_dx)) + 1
-    s = 0.0
-    for i in range(-reach, reach + 1):
-        for j in range(-reach, reach + 1):
-            r = math.hypot(i * dx, j * dx)
-            if r > 0.0:
-                s -= dx * dx * (j * dx) ** 2 * kernel_dw(r, h, code) / r
-    return s
+def lattice_moment(h_over_dx: float, dx: float, code: int) -> float:
+    """-sum_b V_b (y_b - y_a)^2 F_ab over the full square lattice, F = (dW/dr)/r: the
+    gradient sum's response to a unit linear field (1 for an exact kernel gradient; 0.997 for
+    the Wendland kernel at h = 1.5 dx)."""
+    return _lattice_sum(h_over_dx, dx, lambda i, j, r, h: 0.0 if r == 0.0 else
+                        -dx * dx * (j * dx) ** 2 * kernel_dw(r, h, code) / r)
+
+
+def lattice_coefficient_sum(h_over_dx: float, dx: float, code: int) -> float:
+    """-sum_b V_b F_ab over the full square lattice, 1/m^2: times 2/rho, the eq-12 row's
+    diagonal on a full support of one fluid."""
+    return _lattice_sum(h_over_dx, dx, lambda i, j, r, h: 0.0 if r == 0.0 else
+                        -dx * dx * kernel_dw(r, h, code) / r)
 
 
 @dataclass
@@ -159,8 +162,9 @@ class Model:
         h = num.h_over_dx * dx
         n0 = rest_number_density(num.h_over_dx, dx, KERNELS[num.kernel])
         densities = [f.density for f in scene.fluids]
-        surface_rows = (ExtrapolatedSurface(ps, 0.5 * dx, lattice_moment(num.h_over_dx, dx,
-                                                                          KERNELS[num.kernel]))
+        code = KERNELS[num.kernel]
+        surface_rows = (ExtrapolatedSurface(ps, 0.5 * dx, lattice_moment(num.h_over_dx, dx, code),
+                                            lattice_coefficient_sum(num.h_over_dx, dx, code))
                         if scene.free_surface and num.free_surface_pressure == "extrapolated"
                         else DirichletSurface(ps))
         surface = (FreeSurface(num.free_surface_threshold, n0, num.wall_surface == "dry", dx,
@@ -282,7 +286,8 @@ class Model:
         return n_star, mixed, surface
 
     def solve_pressure(self, nb, geom, n_star, surface, dt):
-        """The unified PPE (eq 7, 12) on fluid and wall particles, P = 0 on the surface."""
+        """The unified PPE (eq 7, 12) on fluid and wall particles, the free surface as
+        ``free_surface_pressure`` says (P = 0 by default)."""
         ps = self.particles
         t0 = time.perf_counter()
         source = self.surface.compatible(self.source.rhs(ps, nb, geom, n_star, dt), ps)

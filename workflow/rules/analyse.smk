@@ -1,6 +1,9 @@
 rule products:
     """The four per-run products of one trajectory, read once: dense-front position, interface
-    and free-surface profiles, gridded fields and the energy budget (CF NetCDF each)."""
+    and free-surface profiles, gridded fields and the energy budget (CF NetCDF each). Every run
+    gets all four (a run whose fields no figure reads still has them, for the notebooks; the
+    ramp's front is its first fluid's, the lock fluid's); one failing product fails the job
+    and writes none of them."""
     conda:
         "../envs/mfisph.yaml"
     input:

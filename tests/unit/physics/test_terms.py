@@ -434,16 +434,17 @@ def _still_lattice(**numerics):
 def test_extrapolated_surface_rows_hold_the_hydrostatic_lattice():
     """The still tank's starting lattice with the hydrostatic P = rho g (H - y) (zero at the
     water line H, dx/2 above the top row): a linear pressure has no Laplacian, so every
-    extrapolated top-row equation is met with a zero source away from the side walls
-    (residual under 1e-9 of its diagonal term); the Dirichlet rows hold P = 0 instead, and the
-    extrapolated rows are the only ones that change."""
+    extrapolated top-row equation is met with a zero source -- next to the side walls too,
+    whose particles above the water hold P = 0 and count as missing (residual under 1e-9 of
+    the row's diagonal term); the Dirichlet rows hold P = 0 instead."""
+    import scipy.sparse as sp
+
     rho, g, H = 1000.0, 9.81, 0.2
     m, ps, nb, geom, surface = _still_lattice(free_surface_pressure="extrapolated")
     d = model("still_tank", dx=0.02)
     assert isinstance(m.ppe.surface_rows, T.ExtrapolatedSurface)
     assert isinstance(d.ppe.surface_rows, T.DirichletSurface)
     src = np.zeros(ps.n)
-    import scipy.sparse as sp
 
     def matrix(mod):
         ip, ix, data, _ = mod.ppe.assemble(ps, nb, geom, surface, src)
@@ -452,37 +453,53 @@ def test_extrapolated_surface_rows_hold_the_hydrostatic_lattice():
 
     A, D = matrix(m), matrix(d)
     rows = m.ppe.row_particle
-    p = rho * g * (H - ps.y[rows])
     top = surface[rows] & (ps.kind[rows] == 0)
-    mid = top & (ps.x[rows] > 0.1) & (ps.x[rows] < 0.4)
-    assert mid.sum() >= 10
-    r = A @ p
-    assert np.abs(r[mid]).max() < 1e-9 * (A.diagonal()[mid] * p[mid]).min()
+    assert top.sum() == 25  # the whole top row, corners included
+    assert not m.ppe.dirichlet[rows][top].any()
+    # fluid and wet wall particles hydrostatic (the dummies beside the water mirror a wall
+    # particle at their own height), the dry wall above the water at P = 0
+    p = np.where(m.ppe.dirichlet[rows], 0.0, rho * g * (H - ps.y[rows]))
+    r = A @ p  # only the top rows are read: the wall rows' own equations are not hydrostatic
+    assert np.abs(r[top]).max() < 1e-9 * (A.diagonal()[top] * p[top]).min()
     assert D[top].nnz == top.sum()  # Dirichlet: diagonal-only rows
-    # rows that neither are top rows nor couple to one are the same in both
-    far = ~top & (np.abs(A[:, top]).sum(axis=1).A1 == 0)
-    assert far.sum() > 0.5 * len(rows) and abs(A[far] - D[far]).sum() == 0.0
 
 
 def test_extrapolated_surface_gradient_holds_the_top_row_up():
-    """The same lattice and hydrostatic pressure: the extrapolated surface gives the top row
-    -grad P / rho = g (within 0.5 %: the kernel's lattice moment is 0.997), where the bulk form
-    with P = 0 on the surface gives it about half; the bulk particles are untouched."""
+    """The same lattice and hydrostatic pressure: the extrapolated surface gives the whole top
+    row, corners included, -grad P / rho = g (within 0.5 %: the kernel's lattice moment is
+    0.997) and no sideways push; the bulk form with P = 0 on the surface gives it about half."""
     rho, g, H = 1000.0, 9.81, 0.2
     m, ps, nb, geom, surface = _still_lattice(free_surface_pressure="extrapolated")
     d = model("still_tank", dx=0.02)
     nf = ps.nfluid
     top = surface[:nf]
-    mid = top & (ps.x[:nf] > 0.1) & (ps.x[:nf] < 0.4)
-    ps.p[:] = rho * g * (H - ps.y)
+    m.ppe.assemble(ps, nb, geom, surface, np.zeros(ps.n))
+    ps.p[:] = np.where(m.ppe.dirichlet, 0.0, rho * g * (H - ps.y))
+    m.ppe.mirror_dummies(ps)
     ax, ay = m.projection.acceleration(ps, nb, geom, surface)
-    bx, by = d.projection.acceleration(ps, nb, geom, surface)
-    np.testing.assert_allclose(ay[mid], g, rtol=5e-3)
-    np.testing.assert_allclose(ax[mid], 0.0, atol=1e-6 * g)
+    np.testing.assert_allclose(ay[top], g, rtol=5e-3)
+    np.testing.assert_allclose(ax[top], 0.0, atol=1e-6 * g)
     ps.p[surface] = 0.0
     _, by0 = d.projection.acceleration(ps, nb, geom, surface)
+    mid = top & (ps.x[:nf] > 0.1) & (ps.x[:nf] < 0.4)
     assert np.all((by0[mid] > 0.4 * g) & (by0[mid] < 0.75 * g))
-    assert np.array_equal(ay[~top], by[~top]) and np.array_equal(ax[~top], bx[~top])
+
+
+def test_extrapolated_surface_leaves_spray_at_zero_pressure():
+    """A surface particle whose support holds under half of the lattice's coefficient sum (a
+    lone drop above the water) keeps P = 0 and the bulk gradient: an extrapolated row would
+    scale its source by the inverse of a vanishing diagonal."""
+    m = model("still_tank", dx=0.02, free_surface_pressure="extrapolated")
+    ps = m.particles
+    nf = ps.nfluid
+    k = int(np.argmax(ps.y[:nf]))
+    ps.y[k] += 0.05  # lifted 2.5 dx above the water: no fluid neighbour left
+    nb, geom = m.locate("neighbours")
+    _, _, surface = m.densities(nb, geom)
+    assert surface[k]
+    m.ppe.assemble(ps, nb, geom, surface, np.zeros(ps.n))
+    assert m.ppe.dirichlet[k]
+    assert not m.ppe.dirichlet[:nf][surface[:nf] & (np.arange(nf) != k)].any()
 
 
 def test_free_surface_pressure_resolves_from_the_scene():
