@@ -160,9 +160,9 @@ class Model:
             ps.x[:nf] += rng.uniform(-1, 1, nf) * num.initial_jitter * dx
             ps.y[:nf] += rng.uniform(-1, 1, nf) * num.initial_jitter * dx
         h = num.h_over_dx * dx
-        n0 = rest_number_density(num.h_over_dx, dx, KERNELS[num.kernel])
-        densities = [f.density for f in scene.fluids]
         code = KERNELS[num.kernel]
+        n0 = rest_number_density(num.h_over_dx, dx, code)
+        densities = [f.density for f in scene.fluids]
         surface_rows = (ExtrapolatedSurface(ps, 0.5 * dx, lattice_moment(num.h_over_dx, dx, code),
                                             lattice_coefficient_sum(num.h_over_dx, dx, code))
                         if scene.free_surface and num.free_surface_pressure == "extrapolated"
