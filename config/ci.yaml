@@ -50,6 +50,12 @@ projection:  # every scene of config.yaml's `projection:` (the scene lists merge
     stratified_rest: [0.04]
     lock_exchange: [0.04]
   t_end: {still_tank: 0.5, stratified_rest: 0.5, lock_exchange: 0.8}
+surface:  # every scene of config.yaml's `surface:` (the scene lists merge key by key)
+  scenes:
+    still_tank: [0.04]
+    stratified_rest: [0.04]
+    lock_exchange: [0.04]
+  t_end: {still_tank: 0.5, stratified_rest: 0.5, lock_exchange: 0.8}
 gallery:
   dam_break: [0.02]
   standing_wave: [0.04]

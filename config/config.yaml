@@ -73,6 +73,15 @@ projection:
     lock_exchange: [0.02, 0.01]
   still: [still_tank, stratified_rest]
   t_end: {still_tank: 5.0, stratified_rest: 5.0, lock_exchange: 2.155}
+# `snakemake -j2 surface`: P = 0 on the free surface against the surface rows extrapolated to the
+# water line (numerics `free_surface_pressure`), the same study and keys as `projection:`
+surface:
+  scenes:
+    still_tank: [0.02, 0.01]
+    stratified_rest: [0.01]
+    lock_exchange: [0.02, 0.01, 0.005]
+  still: [still_tank, stratified_rest]
+  t_end: {still_tank: 5.0, stratified_rest: 5.0, lock_exchange: 2.155}
 # `snakemake -j2 gallery`: standard scenes against published data (mfisph/studies/gallery.py),
 # scene -> the resolutions to run it at
 gallery:

@@ -97,8 +97,8 @@ def _spread(args):
 def _projection(args):
     from mfisph.studies import projection
 
-    for r in projection.summarise(args.runs, args.table, args.plot, args.still):
-        head = f"{r['scene']} dx {r['dx']:g} {r['projection']}: "
+    for r in projection.summarise(args.runs, args.table, args.plot, args.still, args.setting):
+        head = f"{r['scene']} dx {r['dx']:g} {r[args.setting]}: "
         stop = "" if r["finished"] else f", stopped at t = {r['t_reached']:.2f} s: {r['failure']}"
         nets = f"; wall guard {r['wall_corrections']}, deep-clamp steps {r['deep_clamp_steps']}"
         if r["case"] == "still":
@@ -245,11 +245,13 @@ def add_commands(sub):
                     "lock-release trajectories", _validate)
     _table_and_plot(sub, "spread", "one run's head-speed error against moved output times",
                     "lock-exchange trajectories that differ only in output_interval", _spread)
-    pj = _table_and_plot(sub, "projection", "the compact PPE against the exact projection: "
-                         "table, plot", "runs of both projections (finished or .partial)",
-                         _projection)
+    pj = _table_and_plot(sub, "projection", "one numerics setting's values against each other "
+                         "(default: the compact PPE against the exact projection): table, plot",
+                         "runs of each value (finished or .partial)", _projection)
     pj.add_argument("--still", nargs="*", default=[],
                     help="scenes whose runs start at rest and should stay there")
+    pj.add_argument("--setting", default="projection",
+                    help="the numerics setting the runs differ in (default: projection)")
     pu = _table_and_plot(sub, "budget", "where the energy goes: the per-step budgets summed, "
                          "table, plot", "trajectories, each with its <stem>.budget.csv beside it",
                          _budget)

@@ -1,8 +1,10 @@
-"""The compact PPE against the exact projection (numerics ``projection``; the table and plot of
-``snakemake -j2 projection``), on states with a known answer and on the lock exchange.
+"""Two values of one numerical setting against each other, on states with a known answer and
+on the lock exchange: the compact PPE against the exact projection (numerics ``projection``;
+the table and plot of ``snakemake -j2 projection``) and P = 0 on the free surface against the
+extrapolated surface rows (``free_surface_pressure``; ``snakemake -j2 surface``).
 
-Each scene of the config runs at each resolution twice, once per projection, with everything
-else at the defaults. A run of a scene named as a state at rest (config ``projection:
+Each scene of the config runs at each resolution once per value, with everything else at the
+defaults. A run of a scene named as a state at rest (config ``projection:
 still``) is measured against its exact answer, u = 0: the peak fluid speed over the run, the
 median at its end, and how far the fluid's mean height moved (a settling column). A release
 (the lock exchange) is measured by the dense front's head speed against the two-layer theory
@@ -24,6 +26,7 @@ from mfisph.analysis.measures import (
     head_speed,
     theory_head_speed,
 )
+from mfisph.defaults import CHOICES, Numerics
 from mfisph.io.tables import write_rows
 from mfisph.io.trajectory import open_run
 
@@ -35,15 +38,22 @@ def _speeds(ds):
     return np.hypot(ds["u"].values[:, m], ds["v"].values[:, m])
 
 
-def run_row(path, still_scenes=()) -> tuple[dict, tuple]:
+def _setting_value(ds, setting):
+    """The run's value of ``setting``, from its attributes (a default-valued setting that acts
+    is recorded; one that does not act is not, and reads as the default)."""
+    return str(ds.attrs.get(f"numerics_{setting}", getattr(Numerics(), setting)))
+
+
+def run_row(path, still_scenes=(), setting="projection") -> tuple[dict, tuple]:
     """One run's row of the table (finished run or its ``.partial``) and the series its plot
     draws, (t, peak speed per frame) or (t, energy change in % of the released PE); a run of a
-    scene in ``still_scenes`` is measured as a state at rest, any other as a lock release."""
+    scene in ``still_scenes`` is measured as a state at rest, any other as a lock release. The
+    row names the run's value of ``setting`` under that name."""
     ds, finished, failure = open_run(path)
     t = ds["time"].values
     row = {"run": str(path), "scene": str(ds.attrs.get("scene", "")),
            "dx": float(ds.attrs["dx"]),
-           "projection": str(ds.attrs.get("numerics_projection", "compact")),
+           setting: _setting_value(ds, setting),
            "finished": finished, "failure": failure, "t_reached": float(t.max()),
            "steps": int(ds.attrs.get("n_steps", 0)),
            "wall_time_s": float(ds.attrs.get("wall_time_s", np.nan)),
@@ -73,19 +83,23 @@ def run_row(path, still_scenes=()) -> tuple[dict, tuple]:
     return row, series
 
 
-def summarise(files, out_csv, out_png, still_scenes=()):
-    """The table (one row per run, scene / resolution / projection order) and the plot;
-    returns the rows."""
-    runs = [run_row(f, still_scenes) for f in files]
+def summarise(files, out_csv, out_png, still_scenes=(), setting="projection"):
+    """The table (one row per run, in scene / resolution / value order, the values in the order
+    of :data:`mfisph.defaults.CHOICES`) and the plot; returns the rows."""
+    if setting not in CHOICES:
+        raise ValueError(f"setting {setting!r} is not a numerics choice; choose from "
+                         f"{', '.join(sorted(CHOICES))}")
+    values = CHOICES[setting]
+    runs = [run_row(f, still_scenes, setting) for f in files]
     rows = [r for r, _ in runs]
     scenes = list(dict.fromkeys(r["scene"] for r in rows))
-    rows.sort(key=lambda r: (scenes.index(r["scene"]), -r["dx"], r["projection"]))
+    rows.sort(key=lambda r: (scenes.index(r["scene"]), -r["dx"], values.index(r[setting])))
     write_rows(rows, out_csv, first="run")
-    _plot(runs, rows, out_png)
+    _plot(runs, rows, out_png, setting)
     return rows
 
 
-def _plot(runs, rows, out):
+def _plot(runs, rows, out, setting):
     import matplotlib
 
     matplotlib.use("Agg")
@@ -94,12 +108,12 @@ def _plot(runs, rows, out):
     from mfisph.analysis.figures import save
 
     fig, (a_still, a_rel) = plt.subplots(1, 2, figsize=(12.4, 4.2))
-    style = {"compact": "-", "exact": "--"}
+    style = dict(zip(CHOICES[setting], ("-", "--", "-.", ":")))
     keys = list(dict.fromkeys((r["scene"], r["dx"]) for r in rows))
     colour = {k: f"C{i % 10}" for i, k in enumerate(keys)}
     for r, (t, curve) in runs:
-        c, ls = colour[r["scene"], r["dx"]], style.get(r["projection"], ":")
-        name = f"{r['scene']}, dx = {r['dx']:g} m, {r['projection']}"
+        c, ls = colour[r["scene"], r["dx"]], style[r[setting]]
+        name = f"{r['scene']}, dx = {r['dx']:g} m, {r[setting]}"
         if r["case"] == "still":
             a_still.semilogy(t[1:], np.maximum(curve[1:], 1e-6), ls, color=c,
                              label=f"{name}: peak {r['peak_speed']:.3g} m/s")
@@ -112,7 +126,9 @@ def _plot(runs, rows, out):
                  transform=a_still.get_yaxis_transform(), fontsize=7)
     a_still.set_xlabel("t (s)")
     a_still.set_ylabel("peak fluid speed (m/s); exact answer 0")
-    a_still.set_title("states at rest: solid compact PPE, dashed exact projection", fontsize=9)
+    names = ", ".join(f"{'solid' if ls == '-' else 'dashed' if ls == '--' else ls} {v}"
+                      for v, ls in style.items())
+    a_still.set_title(f"states at rest, {setting}: {names}", fontsize=9)
     a_rel.axhline(0.0, color="k", lw=0.8)
     a_rel.set_xlabel("t (s)")
     a_rel.set_ylabel("mechanical energy - start (% of the released PE)")

@@ -18,7 +18,7 @@ SNAKEMAKE = [sys.executable, "-m", "snakemake"]
 @pytest.fixture(scope="module")
 def pipeline():
     proc = subprocess.run(SNAKEMAKE + ["-j2", "all", "validate", "gallery", "spread", "projection",
-                                       "budget",
+                                       "surface", "budget",
                                        "--configfile", "config/ci.yaml"],
                           cwd=ROOT, capture_output=True, text=True, timeout=3000)
     assert proc.returncode == 0, proc.stderr[-3000:]
@@ -125,22 +125,25 @@ def test_spread_table_moves_only_the_output_times(pipeline):
     assert (pipeline / "spread" / "head_speed_spread.png").stat().st_size > 5000
 
 
-def test_projection_table_runs_each_case_with_both_projections(pipeline):
-    """Each scene and resolution of the CI config once with the compact PPE and once with the
-    exact projection (the file's own attribute says which), the still scenes measured against
-    u = 0 from their trajectories, the releases against the theory; the plot is drawn."""
+@pytest.mark.parametrize("study, setting, values", [
+    ("projection", "projection", ("compact", "exact")),
+    ("surface", "free_surface_pressure", ("dirichlet", "extrapolated"))])
+def test_comparison_tables_run_each_case_with_each_value(pipeline, study, setting, values):
+    """Each scene and resolution of the CI config once per value of the study's setting (the
+    file's own attribute says which), the still scenes measured against u = 0 from their
+    trajectories, the releases against the theory; the plot is drawn."""
     import csv
 
     from mfisph.io.trajectory import open_trajectory
 
-    with open(pipeline / "projection" / "projection.csv") as fh:
+    with open(pipeline / study / f"{study}.csv") as fh:
         rows = list(csv.DictReader(fh))
-    assert sorted((r["scene"], float(r["dx"]), r["projection"]) for r in rows) == sorted(
-        (scene, 0.04, p) for scene in ("still_tank", "stratified_rest", "lock_exchange")
-        for p in ("compact", "exact"))
+    assert sorted((r["scene"], float(r["dx"]), r[setting]) for r in rows) == sorted(
+        (scene, 0.04, v) for scene in ("still_tank", "stratified_rest", "lock_exchange")
+        for v in values)
     for r in rows:
         with open_trajectory(r["run"]) as ds:
-            assert ds.attrs["numerics_projection"] == r["projection"]
+            assert ds.attrs[f"numerics_{setting}"] == r[setting]
             m = ds["kind"].values == 0
             speed = np.hypot(ds["u"].values[:, m], ds["v"].values[:, m])
         if r["scene"] == "lock_exchange":
@@ -148,7 +151,7 @@ def test_projection_table_runs_each_case_with_both_projections(pipeline):
         else:
             assert r["case"] == "still"
             assert float(r["peak_speed"]) == pytest.approx(speed.max(), rel=1e-12)
-    assert (pipeline / "projection" / "projection.png").stat().st_size > 5000
+    assert (pipeline / study / f"{study}.png").stat().st_size > 5000
 
 
 def test_gallery_table_and_figures(pipeline):

@@ -121,11 +121,18 @@ SPR_CASES = {f"{scene}_dx{dx:g}_out{iv:g}": (scene, dx, iv)
              for scene in SPR.get("scenes", []) for dx in SPR.get("dx", [])
              for iv in SPR.get("output_interval", [])}
 
-# -- the compact PPE against the exact projection (config `projection:`)
-PRJ = config.get("projection", {})
-PRJ_CASES = {f"{scene}_dx{dx:g}_{proj}": (scene, dx, proj)
-             for scene, dxs in PRJ.get("scenes", {}).items() for dx in dxs
-             for proj in ("compact", "exact")}
+# -- one numerics setting's values against each other: the compact PPE against the exact
+# projection (config `projection:`), P = 0 on the free surface against the extrapolated rows
+# (config `surface:`); study -> (setting, its config block, case -> (scene, dx, value))
+from mfisph.defaults import CHOICES
+
+COMPARISONS = {}
+for _study, _setting in (("projection", "projection"), ("surface", "free_surface_pressure")):
+    _block = config.get(_study, {})
+    COMPARISONS[_study] = (_setting, _block, {
+        f"{scene}_dx{dx:g}_{value}": (scene, dx, value)
+        for scene, dxs in _block.get("scenes", {}).items() for dx in dxs
+        for value in CHOICES[_setting]})
 
 # -- the gallery of standard scenes (config `gallery:` scene -> resolutions)
 GAL = config.get("gallery", {})

@@ -1,45 +1,55 @@
-# The compact PPE against the exact projection (`snakemake -j2 projection`): each scene of config
-# `projection:` at each resolution, once per projection, everything else at the defaults
-# (mfisph/studies/projection.py). A run that diverges is a result: `--allow-divergence` records
-# it and the table says where it stopped.
+# One numerics setting's values against each other (mfisph/studies/projection.py), each scene of
+# the study's config block at each resolution once per value, everything else at the defaults:
+# `snakemake -j2 projection` (the compact PPE against the exact projection, config
+# `projection:`) and `snakemake -j2 surface` (P = 0 on the free surface against the extrapolated
+# surface rows, config `surface:`). A run that diverges is a result: `--allow-divergence`
+# records it and the table says where it stopped.
 
 
-rule projection_run:
-    conda:
-        "../envs/mfisph.yaml"
-    input:
-        scene=lambda w: f"config/scenes/{PRJ_CASES[w.case][0]}.yaml",
-    output:
-        f"{RES}/projection/{{case}}.status.json",
-    log:
-        f"{RES}/logs/projection/{{case}}.log",
-    params:
-        dx=lambda w: PRJ_CASES[w.case][1],
-        projection=lambda w: PRJ_CASES[w.case][2],
-        t_end=lambda w: (f"--t-end {PRJ['t_end'][PRJ_CASES[w.case][0]]}"
-                         if PRJ_CASES[w.case][0] in PRJ.get("t_end", {}) else ""),
-        out=lambda w: f"{RES}/projection/{w.case}.nc",
-    threads: 1
-    shell:
-        "NUMBA_NUM_THREADS={threads} mfisph run {input.scene} --dx {params.dx} {params.t_end} "
-        "--set projection={params.projection} --out {params.out} --overwrite --no-resume "
-        "--progress on --allow-divergence {output} 2> {log}"
+for _study, (_setting, _block, _cases) in COMPARISONS.items():
 
+    rule:
+        name:
+            f"{_study}_run"
+        conda:
+            "../envs/mfisph.yaml"
+        input:
+            scene=lambda w, cases=_cases: f"config/scenes/{cases[w.case][0]}.yaml",
+        output:
+            f"{RES}/{_study}/{{case}}.status.json",
+        log:
+            f"{RES}/logs/{_study}/{{case}}.log",
+        params:
+            dx=lambda w, cases=_cases: cases[w.case][1],
+            value=lambda w, cases=_cases: cases[w.case][2],
+            setting=_setting,
+            t_end=lambda w, cases=_cases, block=_block: (
+                f"--t-end {block['t_end'][cases[w.case][0]]}"
+                if cases[w.case][0] in block.get("t_end", {}) else ""),
+            out=lambda w, study=_study: f"{RES}/{study}/{w.case}.nc",
+        threads: 1
+        shell:
+            "NUMBA_NUM_THREADS={threads} mfisph run {input.scene} --dx {params.dx} "
+            "{params.t_end} --set {params.setting}={params.value} --out {params.out} "
+            "--overwrite --no-resume --progress on --allow-divergence {output} 2> {log}"
 
-rule projection:
-    conda:
-        "../envs/mfisph.yaml"
-    input:
-        expand(f"{RES}/projection/{{case}}.status.json", case=PRJ_CASES),
-    output:
-        table=f"{RES}/projection/projection.csv",
-        plot=report(f"{RES}/projection/projection.png", caption="../report/projection.rst",
-                    category="Fast and accurate"),
-    log:
-        f"{RES}/logs/projection.log",
-    params:
-        runs=" ".join(f"{RES}/projection/{c}.nc" for c in PRJ_CASES),
-        still=" ".join(PRJ.get("still", [])),
-    shell:
-        "mfisph projection {params.runs} --still {params.still} --table {output.table} "
-        "--plot {output.plot} > {log} 2>&1"
+    rule:
+        name:
+            _study
+        conda:
+            "../envs/mfisph.yaml"
+        input:
+            expand(f"{RES}/{_study}/{{case}}.status.json", case=_cases),
+        output:
+            table=f"{RES}/{_study}/{_study}.csv",
+            plot=report(f"{RES}/{_study}/{_study}.png", caption=f"../report/{_study}.rst",
+                        category="Fast and accurate"),
+        log:
+            f"{RES}/logs/{_study}.log",
+        params:
+            runs=" ".join(f"{RES}/{_study}/{c}.nc" for c in _cases),
+            still=" ".join(_block.get("still", [])),
+            setting=_setting,
+        shell:
+            "mfisph projection {params.runs} --still {params.still} --setting {params.setting} "
+            "--table {output.table} --plot {output.plot} > {log} 2>&1"

@@ -85,6 +85,8 @@ properties:
       t_end:
         type: object
         additionalProperties: {type: number, exclusiveMinimum: 0}
+  surface:  # the same shape as projection:
+    $ref: "#/properties/projection"
   budget:
     type: object
     additionalProperties: false
