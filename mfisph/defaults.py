@@ -129,6 +129,20 @@ class Numerics:
         5.3 (``mfisph scaling``, docs/performance.md). Round-off-level differences in the
         pressures: the dx = 0.005 lock exchange took 1023 instead of 1039 steps, head
         speed -0.7 against -0.9 %, energy gain 0.29 % both.
+    ppe_row_order : str
+        The numbering of the PPE's rows. ``"cells"`` (default): at every scheduled
+        hierarchy rebuild (``ppe_rebuild_every``) the rows are sorted by the cell of the
+        neighbour search (side 2h) their particle is in, so that each block of the parallel
+        Gauss-Seidel smoother is a band of the tank; ``"particle"``: particle order for the
+        whole run, which the flow scrambles (at t = 1.5 s of the dx = 0.005 lock exchange
+        a solve takes 6.85 iterations in particle order, 7.25 in a random one, 6.40 in
+        cells). dx = 0.005 lock exchange, the two alternating in one process from one
+        state (``mfisph setting-speed``): from 1.0 s 43.1 against 45.1 ms per step (PPE
+        solve 23.5 / 25.0, assembly 6.6 / 7.4 ms: a row's columns come nearly sorted),
+        from 2.0 s 41.3 against 45.5; at dx = 0.01 (a fine level under the block split's
+        4096 rows) the same 12.3 ms. The pressures differ at the solver's tolerance: the
+        run to 2.155 s took 1044 instead of 1023 steps, head speed -0.8 % and energy gain
+        0.29 % in both.
     ppe_maxiter : int
         Iteration cap; not reaching ``ppe_rtol`` stops the run with an error. Default 200.
     wall_layers : int
@@ -368,6 +382,7 @@ class Numerics:
     ppe_amg_theta: float = 0.1
     ppe_amg_prolongation: str = "filtered"
     ppe_rebuild_every: int = 20
+    ppe_row_order: str = "cells"
     wall_layers: int = 0
     projection: str = "compact"
     pressure_gradient: str = "local_symmetric"
@@ -414,12 +429,12 @@ class Numerics:
             off.add("density_reinit_target")
         if self.projection == "exact":
             off.update({"ppe_solver", "ppe_rtol", "ppe_maxiter", "ppe_amg_theta",
-                        "ppe_amg_prolongation",
+                        "ppe_amg_prolongation", "ppe_row_order",
                         "ppe_rebuild_every", "pressure_gradient", "pressure_floor",
                         "wall_density", "surface_gradient", "free_surface_pressure"})
         elif self.ppe_solver != "amg":
             off.update({"ppe_rebuild_every", "ppe_rtol", "ppe_maxiter", "ppe_amg_theta",
-                        "ppe_amg_prolongation"})
+                        "ppe_amg_prolongation", "ppe_row_order"})
         return off
 
 
@@ -427,6 +442,7 @@ CHOICES = {
     "kernel": ("wendland_c2", "cubic_spline"),
     "ppe_solver": ("amg", "direct"),
     "ppe_amg_prolongation": ("filtered", "full"),
+    "ppe_row_order": ("cells", "particle"),
     "ppe_source": ("continuity", "density"),
     "density_reinit_target": ("predicted", "moved"),
     "density_timescale": ("step", "body_force"),

@@ -169,6 +169,18 @@ def _thread_speedup(args):
     return 0
 
 
+def _setting_speed(args):
+    from mfisph.studies import benchmark as bench
+
+    rows = bench.setting_speed(args.scene, args.out, args.setting, dx=args.dx,
+                               t_start=args.t_start, steps=args.steps, repeats=args.repeats)
+    for r in rows:
+        print(f"{args.setting} = {r[args.setting]}: {r['ms_per_step']:.1f} ms per step, "
+              f"{r['ppe_iterations_per_step']:.2f} PPE iterations (solve "
+              f"{r['ms_ppe_solve']:.1f}, assembly {r['ms_ppe_assembly']:.1f} ms)")
+    return 0
+
+
 def _ppe_bench(args):
     from mfisph.studies.ppe_routes import ppe_routes
 
@@ -212,6 +224,17 @@ def add_commands(sub):
     pt.add_argument("--steps", type=int, default=20)
     pt.add_argument("--repeats", type=int, default=4)
     pt.set_defaults(handler=_thread_speedup)
+    ps_ = sub.add_parser("setting-speed",
+                         help="the values of a numerics choice timed per phase, alternating "
+                              "in one process from one state")
+    ps_.add_argument("scene")
+    ps_.add_argument("--setting", required=True, help="a choice of defaults.CHOICES")
+    ps_.add_argument("--out", required=True)
+    ps_.add_argument("--dx", type=float, default=0.005)
+    ps_.add_argument("--t-start", type=float, default=1.0)
+    ps_.add_argument("--steps", type=int, default=20)
+    ps_.add_argument("--repeats", type=int, default=4)
+    ps_.set_defaults(handler=_setting_speed)
     pw = sub.add_parser("wallclock", help="whole-process wall time of a run, repeated")
     pw.add_argument("scene")
     pw.add_argument("--out", required=True, help="CSV of one row")

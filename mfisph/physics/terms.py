@@ -10,6 +10,7 @@ carries state from step to step owns it and exposes it through ``state_dict()`` 
     ContinuitySource / DensitySource    the right-hand side of the PPE (eq 7)
     CompactProjection / ExactProjection the pressure step: P from the PPE and -grad P / rho
       PressureEquation                  assemble and solve the compact PPE (eq 7, 12, 4.1)
+      ParticleRows / CellRows           the order of its rows
       ClampEverywhere / ClampNearSurface / NoClamp   its pressure floor
       PressureGradient                  -grad P / rho of the correction (eq 8, 11)
       (ExactProjection: :mod:`mfisph.ppe.projection`, ``projection = exact``)
@@ -424,19 +425,63 @@ class ExtrapolatedSurface:
         return np.where(done[:nf], sx, ax), np.where(done[:nf], sy, ay)
 
 
-class PressureEquation:
-    """The unified PPE on every fluid and wall particle (the rows are fixed for a run, in
-    particle order; dummies mirror their wall parent) and its solver."""
+class ParticleRows:
+    """The PPE's rows in particle order, fixed for the run (``ppe_row_order = particle``)."""
 
-    def __init__(self, ps, solver: PressureSolver, surface_rows=None):
+    def order(self, ps, step, rows, due):
+        return None
+
+
+class CellRows:
+    """The PPE's rows sorted by cell (``ppe_row_order = cells``): at every scheduled rebuild
+    of the AMG hierarchy the non-dummy particles are ranked by the cell of side ``size`` (m;
+    the neighbour search's 2h) they sit in, row by row of cells, and by index within a cell
+    -- the order in which the neighbour search lists them, so that a row's columns arrive
+    nearly sorted. The particles move, and the order set at t stays spatial for the next
+    ``ppe_rebuild_every`` steps only, which is why it changes with the hierarchy: the rows
+    of each of the 16 blocks of the parallel Gauss-Seidel (:mod:`mfisph.ppe.amg`) then form
+    a band of the tank instead of particles spread over it, and the aggregates and the
+    vectors of the V-cycle are read in space order."""
+
+    def __init__(self, size: float):
+        self.size = size
+
+    def order(self, ps, step, rows, due):
+        """The new row order (particle indices), or None to keep ``rows``."""
+        if not due:
+            return None
+        rows = np.sort(rows)
+        cx = np.floor((ps.x[rows] - ps.x.min()) / self.size).astype(np.int64)
+        cy = np.floor((ps.y[rows] - ps.y.min()) / self.size).astype(np.int64)
+        return rows[np.argsort(cy * (int(cx.max()) + 1) + cx, kind="stable")]
+
+
+class PressureEquation:
+    """The unified PPE on every fluid and wall particle (dummies mirror their wall parent) and
+    its solver; ``row_order`` (:class:`ParticleRows`, :class:`CellRows`) numbers the rows."""
+
+    def __init__(self, ps, solver: PressureSolver, surface_rows=None, row_order=None):
         self.solver = solver
         self.surface_rows = surface_rows if surface_rows is not None else DirichletSurface(ps)
-        self.row_particle = np.flatnonzero(ps.kind != KIND_DUMMY).astype(np.int64)
-        self.row_of = np.full(ps.n, -1, dtype=np.int64)
-        self.row_of[self.row_particle] = np.arange(self.row_particle.shape[0])
+        self.row_order = row_order if row_order is not None else ParticleRows()
+        self._number(ps, np.flatnonzero(ps.kind != KIND_DUMMY).astype(np.int64))
         self.dirichlet = None  # the rows held at P = 0 by the last assemble
 
-    def assemble(self, ps, nb, geom, surface, source):
+    def _number(self, ps, row_particle):
+        """Rows in the order ``row_particle``; the solver's warm start follows its particles."""
+        guess = self.solver.guess
+        if guess is not None and guess.shape[0] == row_particle.shape[0]:
+            by_particle = np.zeros(ps.n)
+            by_particle[self.row_particle] = guess
+            self.solver.guess = by_particle[row_particle]
+        self.row_particle = row_particle
+        self.row_of = np.full(ps.n, -1, dtype=np.int64)
+        self.row_of[row_particle] = np.arange(row_particle.shape[0])
+
+    def assemble(self, ps, nb, geom, surface, source, step=0):
+        rows = self.row_order.order(ps, step, self.row_particle, self.solver.rebuild_due(step))
+        if rows is not None:
+            self._number(ps, rows)
         self.dirichlet, extra = self.surface_rows.rows(ps, nb, geom, surface)
         return assemble(*nb, geom[3], ps.vol, ps.rho, ps.kind, ps.parent, self.row_of,
                         self.dirichlet, source, self.row_particle.shape[0], self.row_particle,
@@ -458,13 +503,23 @@ class PressureEquation:
         _dummy_pressure(ps.p, ps.kind, ps.parent)
 
     def state_dict(self) -> dict:
+        """The solver's counters, the row numbering and the warm start, per particle (0 on
+        the dummies), so that a state loads into any row order."""
         s = self.solver
-        return {"ppe_guess": s.guess if s.guess is not None else np.zeros(0),
-                "ppe_iterations": s.total_iterations, "ppe_rebuilds": s.rebuilds}
+        guess = np.zeros(0)
+        if s.guess is not None:
+            guess = np.zeros(self.row_of.shape[0])
+            guess[self.row_particle] = s.guess
+        return {"ppe_guess": guess, "ppe_iterations": s.total_iterations,
+                "ppe_rebuilds": s.rebuilds, "ppe_rows": self.row_particle}
 
     def load_state(self, state):
+        if "ppe_rows" in state:
+            self.row_particle = state["ppe_rows"].astype(np.int64)
+            self.row_of = np.full(self.row_of.shape[0], -1, dtype=np.int64)
+            self.row_of[self.row_particle] = np.arange(self.row_particle.shape[0])
         if state["ppe_guess"].size:
-            self.solver.guess = state["ppe_guess"].copy()
+            self.solver.guess = state["ppe_guess"][self.row_particle].copy()
         self.solver.total_iterations = int(state["ppe_iterations"])
         self.solver.rebuilds = int(state["ppe_rebuilds"])
 
@@ -577,7 +632,7 @@ class CompactProjection:
 
     def pressure(self, ps, nb, geom, surface, source, step, timers):
         t0 = time.perf_counter()
-        system = self.ppe.assemble(ps, nb, geom, surface, source)
+        system = self.ppe.assemble(ps, nb, geom, surface, source, step)
         t1 = time.perf_counter()
         timers["ppe_assembly"] += t1 - t0
         sol = self.ppe.solve(ps, system, surface, step)

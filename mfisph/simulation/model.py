@@ -43,6 +43,7 @@ from mfisph.physics.operators import (
 )
 from mfisph.physics.terms import (
     FLOORS,
+    CellRows,
     CentralUpdate,
     CompactProjection,
     DirichletSurface,
@@ -54,6 +55,7 @@ from mfisph.physics.terms import (
     NoInterfaces,
     NoShifting,
     NoWallGuard,
+    ParticleRows,
     PinnedLevel,
     PressureEquation,
     PressureGradient,
@@ -181,7 +183,10 @@ class Model:
                             PressureEquation(ps, PressureSolver(
                                 num.ppe_solver, num.ppe_rtol, num.ppe_maxiter,
                                 num.ppe_rebuild_every, num.ppe_amg_theta,
-                                num.ppe_amg_prolongation == "filtered"), surface_rows),
+                                num.ppe_amg_prolongation == "filtered"), surface_rows,
+                                CellRows(2.0 * h) if (num.ppe_row_order == "cells"
+                                                      and num.ppe_solver == "amg")
+                                else ParticleRows()),
                             FLOORS[num.pressure_floor](ps.kind != KIND_DUMMY),
                             PressureGradient(num.pressure_gradient,
                                              renormalise_surface=(

@@ -338,6 +338,69 @@ def thread_speedup(scene_path, out_csv, dx=0.005, warmup=30, steps=20, repeats=4
     return rows
 
 
+def setting_speed(scene_path, out_csv, setting, dx=0.005, t_start=1.0, steps=20, repeats=4,
+                  turbulence="on"):
+    """What a numerics choice costs per step and per phase, measured in one process: the
+    scene runs with the default to ``t_start`` (s, on to the next scheduled hierarchy
+    rebuild), then one model per value of ``setting`` (``defaults.CHOICES``) starts from that
+    state (particle fields and the terms' state, the row numbering left to each) and blocks
+    of ``steps`` steps alternate between them, ``repeats`` of each -- as for
+    :func:`thread_speedup`, because this machine's drift between processes is larger than
+    what a setting changes. The models part at round-off after the first block, so this
+    times the settings on the same flow, not on the same particles. Writes one row per value
+    (medians, ms per step and per phase, PPE iterations per step); returns the rows."""
+    import dataclasses
+
+    from threadpoolctl import threadpool_limits
+
+    from mfisph.case.scene import load_scene
+    from mfisph.defaults import CHOICES
+    from mfisph.simulation.checkpoint import FIELDS
+    from mfisph.simulation.model import PHASES, Model
+
+    if setting not in CHOICES:
+        raise ValueError(f"setting-speed compares the values of a choice: {setting!r} is not "
+                         f"one (choices: {', '.join(sorted(CHOICES))})")
+    scene = load_scene(scene_path).with_run_options(dx=dx, turbulence=turbulence)
+
+    def model_with(value):
+        return Model.from_scene(dataclasses.replace(
+            scene, numerics=scene.numerics.replace(**{setting: value})))
+
+    with threadpool_limits(limits=1, user_api="blas"):  # as simulation.run does
+        base = Model.from_scene(scene)
+        t = 0.0
+        while t < t_start or not base.solver.rebuild_due(base.steps_done):
+            dt, _ = base.time_step(10.0)
+            base.step(dt)
+            t += dt
+        state = {k: np.asarray(v) for k, v in base.state_dict().items() if k != "ppe_rows"}
+        models = {}
+        for value in CHOICES[setting]:
+            m = model_with(value)
+            for name in FIELDS:
+                getattr(m.particles, name)[:] = getattr(base.particles, name)
+            m.load_state(state)
+            models[value] = m
+        blocks = {value: [] for value in models}
+        for _ in range(repeats):
+            for value, m in models.items():
+                its = m.solver.total_iterations
+                wall, phase = _timed_block(m, steps)
+                block = {f"ms_{k}": 1e3 * phase[k] for k in PHASES}
+                block["ms_per_step"] = 1e3 * wall
+                block["ppe_iterations_per_step"] = (m.solver.total_iterations - its) / steps
+                blocks[value].append(block)
+    rows = []
+    for value, got in blocks.items():
+        row = {setting: value, "dx": dx, "t_start": round(t, 4),
+               "n_fluid": base.particles.nfluid, "blocks": repeats, "steps_per_block": steps}
+        row.update({k: float(np.median([b[k] for b in got])) for k in got[0]})
+        rows.append(row)
+    write_rows(rows, out_csv, first=setting)
+    return rows
+
+
 def scaling_plot(rows, out_png):
     """Left: log-log per-step cost against N, with the phase split and the targets above.
     Right: PPE iterations per step and resident memory per particle against N."""

@@ -38,7 +38,8 @@ from mfisph.io.tables import write_rows
 
 
 def capture(scene_path, dx, t_capture, n_systems, turbulence="on"):
-    """Run the scene to ``t_capture`` (s) and record the next ``n_systems`` PPE systems:
+    """Run the scene to ``t_capture`` (s) and record ``n_systems`` PPE systems from the next
+    scheduled hierarchy rebuild on:
     a list of dicts with the CSR system as assembled, the solver's warm start and what the
     symmetric form needs (neighbour list, pair coefficients, densities, Dirichlet flags,
     source). Returns (systems, model)."""
@@ -51,15 +52,19 @@ def capture(scene_path, dx, t_capture, n_systems, turbulence="on"):
     t = [0.0]
     assemble = model.ppe.assemble
 
-    def recording(ps, nb, geom, surface, source):
-        system = assemble(ps, nb, geom, surface, source)
-        if t[0] >= t_capture and len(systems) < n_systems:
-            guess = model.ppe.solver.guess
-            systems.append({"csr": tuple(a.copy() for a in system),
-                            "guess": None if guess is None else guess.copy(),
-                            "offsets": nb[0].copy(), "nbr": nb[1].copy(),
-                            "dwr": geom[3].copy(), "rho": ps.rho.copy(),
-                            "surface": surface.copy(), "source": source.copy()})
+    def recording(ps, nb, geom, surface, source, step):
+        system = assemble(ps, nb, geom, surface, source, step)
+        # from a scheduled rebuild on, as the run's hierarchy sees them (the rows keep
+        # their numbering until the next one: ``ppe_row_order``)
+        if systems or (t[0] >= t_capture and model.ppe.solver.rebuild_due(step)):
+            if len(systems) < n_systems:
+                guess = model.ppe.solver.guess
+                systems.append({"csr": tuple(a.copy() for a in system),
+                                "guess": None if guess is None else guess.copy(),
+                                "offsets": nb[0].copy(), "nbr": nb[1].copy(),
+                                "dwr": geom[3].copy(), "rho": ps.rho.copy(),
+                                "surface": surface.copy(), "source": source.copy(),
+                                "row_of": model.ppe.row_of.copy()})
         return system
 
     model.ppe.assemble = recording
@@ -351,7 +356,7 @@ def ppe_routes(scene_path, out_csv, dx=0.005, t_capture=0.5, n_systems=20, repea
     with threadpool_limits(limits=1, user_api="blas"):
         systems, model = capture(scene_path, dx, t_capture, n_systems)
         plain = [csr(r["csr"]) for r in systems]
-        sym = [symmetric_system(r, model.particles, model.ppe.row_of) for r in systems]
+        sym = [symmetric_system(r, model.particles, r["row_of"]) for r in systems]
         x_first = systems[0]["guess"]
         if x_first is None:
             x_first = np.zeros(plain[0][1].shape[0])

@@ -5,6 +5,7 @@ import dataclasses
 
 import numpy as np
 import pytest
+import scipy.sparse as sp
 from conftest import SCENES
 
 from mfisph import load_scene
@@ -518,3 +519,50 @@ def test_free_surface_pressure_resolves_from_the_scene():
     assert model().numerics.as_attrs()["numerics_free_surface_pressure"] == "dirichlet"
     assert not model(free_surface_pressure="extrapolated",
                      surface_gradient="renormalised").projection.gradient.renormalise_surface
+
+
+def test_ppe_row_order_resolves_from_the_numerics():
+    assert isinstance(model().ppe.row_order, T.CellRows)
+    assert isinstance(model(ppe_row_order="particle").ppe.row_order, T.ParticleRows)
+    assert isinstance(model(ppe_solver="direct").ppe.row_order, T.ParticleRows)
+
+
+def _system(m, step):
+    """The PPE system at the model's positions, as the step assembles it at ``step``."""
+    ps = m.particles
+    nb, geom = m.locate("neighbours")
+    n_star, _, surface = m.densities(nb, geom)
+    source = m.surface.compatible(m.source.rhs(ps, nb, geom, n_star, 1e-3), ps)
+    return m.ppe.assemble(ps, nb, geom, surface, source, step)
+
+
+def test_cell_rows_renumber_the_same_equations_in_space_order():
+    """The cell order is a symmetric permutation of the particle order's system, entry for
+    entry, with each row's columns sorted; its rows run through the tank cell by cell; and
+    the warm start follows its particles through the renumbering."""
+    cells = run(model(dx=0.03), 30)
+    plain = model(dx=0.03, ppe_row_order="particle")
+    for name in ("x", "y", "u", "v", "p", "rho"):
+        getattr(plain.particles, name)[:] = getattr(cells.particles, name)
+    state = {k: np.asarray(v) for k, v in cells.state_dict().items() if k != "ppe_rows"}
+    plain.load_state(state)
+    before = np.zeros(cells.particles.n)
+    before[cells.ppe.row_particle] = cells.ppe.solver.guess
+    a = _system(cells, step=40)  # a scheduled rebuild: the rows are renumbered
+    b = _system(plain, step=40)
+    rp, pp = cells.ppe.row_particle, plain.ppe.row_particle
+    assert not np.array_equal(rp, pp) and np.array_equal(np.sort(rp), pp)
+    assert np.array_equal(cells.ppe.solver.guess, before[rp])  # the same P per particle
+    # the same system renumbered: row r of the cell order is row perm[r] of the other
+    n = rp.shape[0]
+    A = sp.csr_matrix(a[2::-1], shape=(n, n))
+    B = sp.csr_matrix(b[2::-1], shape=(n, n))
+    perm = plain.ppe.row_of[rp]
+    assert (A != B[perm][:, perm]).nnz == 0 and np.array_equal(a[3], b[3][perm])
+    assert all(np.all(np.diff(a[1][a[0][r]:a[0][r + 1]]) > 0) for r in range(n))
+    # row by row of cells: the cell index never decreases along the rows
+    ps = cells.particles
+    size = 2.0 * cells.h
+    cx = np.floor((ps.x[rp] - ps.x.min()) / size)
+    cy = np.floor((ps.y[rp] - ps.y.min()) / size)
+    assert np.all(np.diff(cy * (cx.max() + 1) + cx) >= 0)

@@ -110,3 +110,30 @@ def test_thread_speedup_needs_two_threads(tmp_path):
     assert res.returncode == 2
     assert "NUMBA_NUM_THREADS is 1" in res.stderr and len(res.stderr.strip().splitlines()) == 1
     assert not (tmp_path / "t.csv").exists()
+
+
+def test_setting_speed_rows(tmp_path):
+    """One row per value of the choice, in the order of ``CHOICES``, each with its PPE
+    iterations and phases that fit inside its step, all from the same start."""
+    from mfisph.defaults import CHOICES
+
+    rows = bench.setting_speed(SCENES / "lock_exchange.yaml", tmp_path / "s.csv",
+                               "ppe_row_order", dx=0.05, t_start=0.05, steps=2, repeats=2)
+    assert [r["ppe_row_order"] for r in rows] == list(CHOICES["ppe_row_order"])
+    assert len({r["t_start"] for r in rows}) == 1
+    for r in rows:
+        phases = sum(v for k, v in r.items() if k.startswith("ms_") and k != "ms_per_step")
+        assert 0.0 < phases <= r["ms_per_step"] and r["ppe_iterations_per_step"] > 0
+    assert (tmp_path / "s.csv").exists()
+
+
+def test_setting_speed_names_a_setting_that_is_not_a_choice(tmp_path):
+    import subprocess
+    import sys
+
+    res = subprocess.run([sys.executable, "-m", "mfisph.cli", "setting-speed",
+                          str(SCENES / "lock_exchange.yaml"), "--setting", "cfl", "--dx", "0.05",
+                          "--out", str(tmp_path / "s.csv")], capture_output=True, text=True)
+    assert res.returncode == 2
+    assert "'cfl' is not one" in res.stderr and len(res.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "s.csv").exists()
