@@ -22,6 +22,8 @@ benchmark:
   ppe_dx: 0.04
   threads_dx: 0.04
   threads_steps: 3
+  setting_dx: 0.04
+  setting_t_start: 0.05
   ppe_t_capture: 0.05
   ppe_systems: 3
   timing_dx: 0.04

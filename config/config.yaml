@@ -29,6 +29,10 @@ benchmark:
   # one thread against two, per phase, alternating blocks of threads_steps steps in one process
   threads_dx: 0.005
   threads_steps: 20
+  # the PPE's row orders (ppe_row_order) alternating in blocks of threads_steps steps in one process,
+  # from setting_t_start (s) of the lock exchange at setting_dx
+  setting_dx: 0.005
+  setting_t_start: 1.0
   # PPE solver routes timed on 20 consecutive systems of this run after t_capture (s)
   ppe_dx: 0.005
   ppe_t_capture: 0.5

@@ -34,6 +34,7 @@ rule benchmark:
         ppe=f"{RES}/benchmark/ppe_routes.csv",
         ppe_settings=f"{RES}/benchmark/ppe_amg_settings.csv",
         threads=f"{RES}/benchmark/thread_speedup.csv",
+        row_order=f"{RES}/benchmark/row_order_speed.csv",
     output:
         table=f"{RES}/benchmark/runtime_vs_error.csv",
         plot=report(f"{RES}/benchmark/pareto.png", caption="../report/pareto.rst",
@@ -107,6 +108,30 @@ rule thread_speedup:
     shell:
         "NUMBA_NUM_THREADS={threads} mfisph thread-speedup {input.scene} --dx {params.dx} "
         "--steps {params.steps} --out {output} > {log} 2>&1"
+
+
+rule row_order_speed:
+    """The PPE's row orders (``ppe_row_order``) per phase, in blocks alternating inside one
+    process from one state of the lock exchange."""
+    conda:
+        "../envs/mfisph.yaml"
+    input:
+        scene="config/scenes/lock_exchange.yaml",
+    output:
+        f"{RES}/benchmark/row_order_speed.csv",
+    log:
+        f"{RES}/logs/row_order_speed.log",
+    params:
+        dx=BENCH.get("setting_dx", 0.005),
+        t_start=BENCH.get("setting_t_start", 1.0),
+        steps=BENCH.get("threads_steps", 20),
+    threads: 2
+    resources:
+        mem_mb=3000,
+    shell:
+        "NUMBA_NUM_THREADS={threads} mfisph setting-speed {input.scene} --setting ppe_row_order "
+        "--dx {params.dx} --t-start {params.t_start} --steps {params.steps} --out {output} "
+        "> {log} 2>&1"
 
 
 rule ppe_routes:

@@ -32,6 +32,8 @@ properties:
       ppe_dx: {type: number, exclusiveMinimum: 0}
       threads_dx: {type: number, exclusiveMinimum: 0}
       threads_steps: {type: integer, minimum: 1}
+      setting_dx: {type: number, exclusiveMinimum: 0}
+      setting_t_start: {type: number, minimum: 0}
       ppe_t_capture: {type: number, minimum: 0}
       ppe_systems: {type: integer, minimum: 2}
       timing_dx: {type: number, exclusiveMinimum: 0}
