@@ -749,10 +749,15 @@ class WallGuard:
     A safety net, not part of the paper's scheme: the wall pressure should keep fluid out,
     and does almost always; when a particle does enter a solid lattice cell
     (:class:`~mfisph.case.particles.SolidCells`: the wall as its particles make it, so a slope is
-    its staircase, whose faces lie dx/2 from the fluid rows), it returns to its start-of-step
-    position with zero velocity (an inelastic collision, as MPS codes do) and the event is
-    counted in ``corrections`` (output attribute ``n_wall_corrections``). The exact polygon
-    would not do: the ramp's 45 degree face runs through the first fluid row.
+    its staircase, whose faces lie dx/2 from the fluid rows), the coordinate that took it in
+    goes back to its start-of-step value and that velocity component to zero -- an inelastic
+    collision with the face it crossed, free slip along it, as the walls are (``wall_slip``)
+    -- and the event is counted in ``corrections`` (output attribute ``n_wall_corrections``).
+    Where either coordinate alone would have taken it in (a corner), both go back and the
+    particle stops. Stopping it at every face instead glued a particle that came to rest on a
+    tread of the ramp's staircase to that tread: each step gravity took it in, the guard put
+    it back at rest, and three such particles made 61-70 % of the ramp's events. The exact
+    polygon would not do: the ramp's 45 degree face runs through the first fluid row.
     """
 
     def __init__(self, solid):
@@ -761,17 +766,25 @@ class WallGuard:
 
     def apply(self, ps, start, source):
         nf = ps.nfluid
-        x0, y0, _, _ = start
         inside = self.solid.contains(ps.x[:nf], ps.y[:nf])
-        if inside.any():
-            ps.x[:nf][inside] = x0[inside]
-            ps.y[:nf][inside] = y0[inside]
-            ps.u[:nf][inside] = 0.0
-            ps.v[:nf][inside] = 0.0
-            # its integrated density recorded the crash into the wall; forget it, or the
-            # next solve pushes it back with a pressure spike
-            source.forget(inside)
-            self.corrections += int(inside.sum())
+        if not inside.any():
+            return
+        i = np.flatnonzero(inside)
+        x0, y0 = start[0][i], start[1][i]
+        x1, y1 = ps.x[i], ps.y[i]
+        # the move along one axis alone: which face did it cross?
+        by_x = self.solid.contains(x1, y0)
+        by_y = self.solid.contains(x0, y1)
+        back_x = by_x | ~by_y  # a vertical face, or a corner
+        back_y = by_y | ~by_x  # a horizontal face, or a corner
+        ps.x[i[back_x]] = x0[back_x]
+        ps.u[i[back_x]] = 0.0
+        ps.y[i[back_y]] = y0[back_y]
+        ps.v[i[back_y]] = 0.0
+        # its integrated density recorded the crash into the wall; forget it, or the
+        # next solve pushes it back with a pressure spike
+        source.forget(inside)
+        self.corrections += int(i.size)
 
 
 class NoWallGuard:

@@ -144,6 +144,38 @@ def test_no_wall_guard_lets_a_particle_into_the_wall_and_the_guard_puts_it_back(
         assert m.wall_corrections == (1 if guard else 0)
 
 
+def _into_the_bed(m, i, ddx, ddy, u, v):
+    """Particle i moved by (ddx, ddy) dx with velocity (u, v) from its start, then the guard."""
+    ps = m.particles
+    nf = ps.nfluid
+    start = (ps.x[:nf].copy(), ps.y[:nf].copy(), ps.u[:nf].copy(), ps.v[:nf].copy())
+    ps.x[i] += ddx * m.dx
+    ps.y[i] += ddy * m.dx
+    ps.u[i], ps.v[i] = u, v
+    m.guard.apply(ps, start, m.source)
+    return start
+
+
+def test_the_guard_stops_the_crossing_component_and_lets_the_particle_slide():
+    """A particle that crosses the bed's face while moving along it keeps its move and speed
+    along the bed and loses those into it (free slip, inelastic); one that enters at a
+    corner, where either component alone would take it in, goes back and stops."""
+    m = model()
+    ps = m.particles
+    nf = ps.nfluid
+    bed_row = np.flatnonzero(np.isclose(ps.y[:nf], ps.y[:nf].min()))
+    i = int(bed_row[np.argsort(ps.x[bed_row])[len(bed_row) // 2]])  # mid-bed, first row
+    x0, y0 = ps.x[i], ps.y[i]
+    _into_the_bed(m, i, 0.3, -0.8, 0.2, -0.5)
+    assert ps.x[i] == pytest.approx(x0 + 0.3 * m.dx) and ps.y[i] == y0
+    assert ps.u[i] == 0.2 and ps.v[i] == 0.0 and m.wall_corrections == 1
+    corner = int(np.argmin(ps.x[:nf] + ps.y[:nf]))  # the bottom-left corner particle
+    xc, yc = ps.x[corner], ps.y[corner]
+    _into_the_bed(m, corner, -0.8, -0.8, -0.3, -0.3)
+    assert (ps.x[corner], ps.y[corner], ps.u[corner], ps.v[corner]) == (xc, yc, 0.0, 0.0)
+    assert m.wall_corrections == 2
+
+
 @pytest.mark.parametrize("projection", ["compact", "exact"])
 def test_state_dict_round_trip_repeats_the_run_bitwise(projection):
     """A model restored from another's state_dict (and particle fields) takes the same next
