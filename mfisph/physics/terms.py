@@ -277,10 +277,6 @@ class ContinuitySource:
         gnx, gny = number_density_gradient(*nb, geom[0], geom[1], geom[3], nf)
         self.n_int[:nf] += sx * gnx + sy * gny
 
-    def forget(self, mask):
-        """Fluid particles put back by the wall guard: their n_int recorded the crash."""
-        self.n_int[:mask.shape[0]][mask] = self.n0
-
     def state_dict(self) -> dict:
         return {"n_int": self.n_int, "reinit_full": self.full}
 
@@ -315,9 +311,6 @@ class DensitySource:
         pass
 
     def moved(self, ps, nb, geom, sx, sy):
-        pass
-
-    def forget(self, mask):
         pass
 
     def state_dict(self) -> dict:
@@ -754,17 +747,20 @@ class WallGuard:
     collision with the face it crossed, free slip along it, as the walls are (``wall_slip``)
     -- and the event is counted in ``corrections`` (output attribute ``n_wall_corrections``).
     Where either coordinate alone would have taken it in (a corner), both go back and the
-    particle stops. Stopping it at every face instead glued a particle that came to rest on a
-    tread of the ramp's staircase to that tread: each step gravity took it in, the guard put
-    it back at rest, and three such particles made 61-70 % of the ramp's events. The exact
-    polygon would not do: the ramp's 45 degree face runs through the first fluid row.
+    particle stops. The particle keeps the density its step integrated (``n_int``): the
+    compression it met at the wall is what the next pressure solve pushes it back out with.
+    Resetting that density to rest, and stopping the particle at every face, made a particle
+    that came to rest against a wall a permanent guest of the guard: each step gravity took it
+    in, no pressure held it off, the guard put it back at rest (one particle on a tread of the
+    ramp's staircase 525 times in one run, 889 of its 1127 events at rest). The exact polygon
+    would not do: the ramp's 45 degree face runs through the first fluid row.
     """
 
     def __init__(self, solid):
         self.solid = solid
         self.corrections = 0
 
-    def apply(self, ps, start, source):
+    def apply(self, ps, start):
         nf = ps.nfluid
         inside = self.solid.contains(ps.x[:nf], ps.y[:nf])
         if not inside.any():
@@ -781,16 +777,13 @@ class WallGuard:
         ps.u[i[back_x]] = 0.0
         ps.y[i[back_y]] = y0[back_y]
         ps.v[i[back_y]] = 0.0
-        # its integrated density recorded the crash into the wall; forget it, or the
-        # next solve pushes it back with a pressure spike
-        source.forget(inside)
         self.corrections += int(i.size)
 
 
 class NoWallGuard:
     corrections = 0
 
-    def apply(self, ps, start, source):
+    def apply(self, ps, start):
         pass
 
 

@@ -316,7 +316,7 @@ class Model:
         self.position.move(ps, start, dt)
         self.source.advance(ps, nb, geom, n_star, surface, dt)
         self.shifting.apply(ps, nb, geom, surface, dt, self.source)
-        self.guard.apply(ps, start, self.source)
+        self.guard.apply(ps, start)
         self.losses.hold(ps)
         self.timers["correction"] += time.perf_counter() - t0
 

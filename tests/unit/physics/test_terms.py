@@ -138,7 +138,7 @@ def test_no_wall_guard_lets_a_particle_into_the_wall_and_the_guard_puts_it_back(
         i = int(np.argmin(ps.x[:nf] + ps.y[:nf]))  # the bottom-left corner particle
         start = (ps.x[:nf].copy(), ps.y[:nf].copy(), ps.u[:nf].copy(), ps.v[:nf].copy())
         ps.x[i] -= 2 * m.dx  # into the left wall
-        m.guard.apply(ps, start, m.source)
+        m.guard.apply(ps, start)
         solid = solid_cells(m.scene, m.dx)
         assert bool(solid.contains(ps.x[i:i + 1], ps.y[i:i + 1])[0]) == inside_after
         assert m.wall_corrections == (1 if guard else 0)
@@ -152,7 +152,7 @@ def _into_the_bed(m, i, ddx, ddy, u, v):
     ps.x[i] += ddx * m.dx
     ps.y[i] += ddy * m.dx
     ps.u[i], ps.v[i] = u, v
-    m.guard.apply(ps, start, m.source)
+    m.guard.apply(ps, start)
     return start
 
 
@@ -174,6 +174,29 @@ def test_the_guard_stops_the_crossing_component_and_lets_the_particle_slide():
     _into_the_bed(m, corner, -0.8, -0.8, -0.3, -0.3)
     assert (ps.x[corner], ps.y[corner], ps.u[corner], ps.v[corner]) == (xc, yc, 0.0, 0.0)
     assert m.wall_corrections == 2
+
+
+def test_no_particle_rests_on_the_guard():
+    """A particle at rest against a wall is held off it by the pressure, not by the guard:
+    on the ramp (the staircase face, dx = 0.02, 2 s) the guard meets only particles that
+    arrive moving. Stopping every crossing particle and resetting its density made 70 of 98
+    events particles that started their step at rest."""
+    m = model("ramp_three_fluid", dx=0.02)
+    guard, at_rest = m.guard, []
+
+    def counted(ps, start):
+        nf = ps.nfluid
+        inside = guard.solid.contains(ps.x[:nf], ps.y[:nf])
+        at_rest.extend(np.hypot(start[2], start[3])[inside] < 1e-3)
+        type(guard).apply(guard, ps, start)
+
+    guard.apply = counted
+    t = 0.0
+    while t < 2.0:
+        dt = m.time_step(10.0)[0]
+        m.step(dt)
+        t += dt
+    assert m.wall_corrections > 0 and not any(at_rest)
 
 
 @pytest.mark.parametrize("projection", ["compact", "exact"])
