@@ -334,9 +334,11 @@ class Numerics:
         gains 743 % of the released PE by 1.1 s at dx = 0.01: the band next to the surface
         needs the floor (docs/results.md).
     wall_guard : bool
-        Return a fluid particle that ended a step beyond a wall face to where it started
-        the step, with zero velocity, and count it (``n_wall_corrections`` in the output).
-        A safety net against leaks; default True.
+        Return a fluid particle that ended a step beyond a wall face to the face's side:
+        the coordinate that crossed it goes back to its start-of-step value and that
+        velocity component to zero, the other is kept (both at a corner), and the event is
+        counted (``n_wall_corrections`` in the output). A safety net against leaks;
+        default True.
     wall_slip : str
         The velocity the wall and dummy particles carry in the viscous (eq 13) and SPS
         (eq 14-15) sums: ``"at_rest"`` u = 0 (half the shear of a no-slip wall, and the SPS
