@@ -421,7 +421,7 @@ class ExtrapolatedSurface:
 class ParticleRows:
     """The PPE's rows in particle order, fixed for the run (``ppe_row_order = particle``)."""
 
-    def order(self, ps, step, rows, due):
+    def order(self, ps, rows):
         return None
 
 
@@ -439,10 +439,8 @@ class CellRows:
     def __init__(self, size: float):
         self.size = size
 
-    def order(self, ps, step, rows, due):
-        """The new row order (particle indices), or None to keep ``rows``."""
-        if not due:
-            return None
+    def order(self, ps, rows):
+        """The row order (particle indices) for the particles' positions now."""
         rows = np.sort(rows)
         cx = np.floor((ps.x[rows] - ps.x.min()) / self.size).astype(np.int64)
         cy = np.floor((ps.y[rows] - ps.y.min()) / self.size).astype(np.int64)
@@ -457,10 +455,10 @@ class PressureEquation:
         self.solver = solver
         self.surface_rows = surface_rows if surface_rows is not None else DirichletSurface(ps)
         self.row_order = row_order if row_order is not None else ParticleRows()
-        self._number(ps, np.flatnonzero(ps.kind != KIND_DUMMY).astype(np.int64))
+        self._renumber(ps, np.flatnonzero(ps.kind != KIND_DUMMY).astype(np.int64))
         self.dirichlet = None  # the rows held at P = 0 by the last assemble
 
-    def _number(self, ps, row_particle):
+    def _renumber(self, ps, row_particle):
         """Rows in the order ``row_particle``; the solver's warm start follows its particles."""
         guess = self.solver.guess
         if guess is not None and guess.shape[0] == row_particle.shape[0]:
@@ -472,9 +470,10 @@ class PressureEquation:
         self.row_of[row_particle] = np.arange(row_particle.shape[0])
 
     def assemble(self, ps, nb, geom, surface, source, step=0):
-        rows = self.row_order.order(ps, step, self.row_particle, self.solver.rebuild_due(step))
+        rows = (self.row_order.order(ps, self.row_particle)
+                if self.solver.rebuild_due(step) else None)
         if rows is not None:
-            self._number(ps, rows)
+            self._renumber(ps, rows)
         self.dirichlet, extra = self.surface_rows.rows(ps, nb, geom, surface)
         return assemble(*nb, geom[3], ps.vol, ps.rho, ps.kind, ps.parent, self.row_of,
                         self.dirichlet, source, self.row_particle.shape[0], self.row_particle,
@@ -749,10 +748,9 @@ class WallGuard:
     Where either coordinate alone would have taken it in (a corner), both go back and the
     particle stops. The particle keeps the density its step integrated (``n_int``): the
     compression it met at the wall is what the next pressure solve pushes it back out with.
-    Resetting that density to rest, and stopping the particle at every face, made a particle
-    that came to rest against a wall a permanent guest of the guard: each step gravity took it
-    in, no pressure held it off, the guard put it back at rest (one particle on a tread of the
-    ramp's staircase 525 times in one run, 889 of its 1127 events at rest). The exact polygon
+    With that density reset to rest and the particle stopped at every face, a particle at rest
+    against a wall is held there by the guard instead of the pressure, put back every step
+    (on the ramp at dx = 0.01, 889 of 1127 events; ``docs/results.md``). The exact polygon
     would not do: the ramp's 45 degree face runs through the first fluid row.
     """
 
