@@ -320,19 +320,24 @@ class Numerics:
         next to the free surface, where a truncated support (n = 0.995 n0 on the second row)
         would otherwise demand a suction that no displacement can satisfy. Default True.
     pressure_floor : str
-        Where a negative solved (gauge) pressure is set to 0: ``"everywhere"`` (no tension,
-        as IISPH-type solvers do: a negative pressure pulls particles together and seeds
-        pairing noise), ``"near_surface"`` (on the free surface and within one support of
-        it; deeper, the ambient pressure could carry a negative gauge pressure) or
-        ``"none"``. Default ``"everywhere"``. Every output counts the deep rows it clamps
-        (``n_deep_clamped``, ``n_deep_clamp_steps``): in the lock exchange with SPS to 2.155 s,
-        27 / 42 / 236 of 431 / 567 / 1039 steps at dx = 0.02 / 0.01 / 0.005, in the light
-        fluid's top 7 cm. Over the whole pipeline ``"near_surface"`` moves no figure beyond the
-        spread of the output schedule (head speed -11.3 / -4.7 / -0.2 % against -5.9 / -4.5 /
-        -1.0 %, energy gain at dx = 0.005 0.33 against 0.29 %) but lets the wall guard fire
-        201 times at dx = 0.01 (10) and 342 times in the 20 s lock exchange (1); ``"none"``
-        gains 743 % of the released PE by 1.1 s at dx = 0.01: the band next to the surface
-        needs the floor (docs/results.md).
+        Where a negative solved (gauge) pressure is set to 0: ``"near_surface"`` (on the
+        free surface and within one support of it, where a truncated support asks for a
+        suction no displacement can meet; deeper, the ambient pressure carries a negative
+        gauge pressure), ``"everywhere"`` (no tension, as IISPH-type solvers do) or
+        ``"none"``. Default ``"near_surface"``: no deep row is ever clamped, and the deep
+        clamp is not load-bearing. ``"everywhere"`` clamps a deep row (neither on the surface
+        nor within one support of it; counted in every output as ``n_deep_clamped``,
+        ``n_deep_clamp_steps``) in 10 / 46 / 259 of the lock exchange's 431 / 566 / 1044
+        steps at dx = 0.02 / 0.01 / 0.005 (SPS, to 2.155 s), and in 576 of 778 at dx = 0.01,
+        cfl 0.05; without those clamps a deep row keeps a negative pressure in 27 of 431 /
+        33 of 564 / 144 of 1012 steps (down to -612 / -718 / -651 Pa, 15-21 % of the run's
+        largest pressure) and the head speed is -5.9 / -4.7 / -1.2 % of the two-layer theory
+        (``everywhere``: -5.9 / -4.5 / -0.8 %), energy gain 0 / 0 / 0.33 % (0 / 0 / 0.29),
+        wall guard 5 / 4 / 12 (1 / 3 / 24); the stress sweep 18 of 18 stable with no energy
+        above the start (the 20 s stratified tank 0.085 m/s at the end, 0.090); the ramp's
+        wall guard 468 / 374 / 489 over three output intervals (301 / 463 / 462); the gallery
+        within its spread (docs/results.md). ``"none"`` gains 743 % of the released PE by
+        1.1 s at dx = 0.01: the band next to the surface needs the floor.
     wall_guard : bool
         Return a fluid particle that ended a step beyond a wall face to the face's side:
         the coordinate that crossed it goes back to its start-of-step value and that
@@ -398,7 +403,7 @@ class Numerics:
     density_relaxation: float = 1.0
     wall_density: str = "rest"
     compression_only: bool = True
-    pressure_floor: str = "everywhere"
+    pressure_floor: str = "near_surface"
     wall_guard: bool = True
     wall_slip: str = "at_rest"
     shifting: float = 0.0
@@ -453,7 +458,7 @@ CHOICES = {
     "pressure_gradient": ("local_symmetric", "volume_symmetric", "difference"),
     "surface_gradient": ("bulk", "renormalised"),
     "free_surface_pressure": ("dirichlet", "extrapolated"),
-    "pressure_floor": ("everywhere", "near_surface", "none"),
+    "pressure_floor": ("near_surface", "everywhere", "none"),
     "wall_surface": ("fill", "dry"),
     "wall_density": ("integrated", "rest", "summed"),
     "wall_slip": ("at_rest", "free", "no_slip"),
