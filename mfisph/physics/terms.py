@@ -517,29 +517,35 @@ class PressureEquation:
 
 
 class _Floor:
-    """Counts what a pressure floor clamps where the clamp is not part of the scheme: deep
-    rows (neither on the free surface nor within one support of it) among ``unknowns``, the
-    fluid and wall rows the PPE solves (a dummy only mirrors its wall parent), whose negative
-    gauge pressure is a solution the floor overrides. ``deep_clamped`` counts particle-steps,
-    ``deep_clamp_steps`` the steps with at least one (output attributes ``n_deep_clamped`` /
+    """Counts, for every floor, the deep rows (neither on the free surface nor within one
+    support of it) among ``unknowns``, the fluid and wall rows the PPE solves (a dummy only
+    mirrors its wall parent), whose solved gauge pressure is negative: ``deep_negative``
+    particle-steps in ``deep_negative_steps`` steps (output attributes ``n_deep_negative`` /
+    ``n_deep_negative_steps``), a measure of the pressure noise whichever floor acts; and
+    those of them the floor clamped, where the clamp is not part of the scheme
+    (``deep_clamped`` / ``deep_clamp_steps``, attributes ``n_deep_clamped`` /
     ``n_deep_clamp_steps``)."""
+
+    COUNTERS = ("deep_negative", "deep_negative_steps", "deep_clamped", "deep_clamp_steps")
 
     def __init__(self, unknowns):
         self.unknowns = unknowns
-        self.deep_clamped = 0
-        self.deep_clamp_steps = 0
+        for name in self.COUNTERS:
+            setattr(self, name, 0)
 
-    def _count(self, negative, nb, surface):
-        k = int(np.count_nonzero(negative & self.unknowns & ~near_surface(*nb, surface)))
-        self.deep_clamped += k
-        self.deep_clamp_steps += int(k > 0)
+    def _deep_negative(self, p, near):
+        """Tally the deep negative rows given the near-surface mask; returns their count."""
+        k = int(np.count_nonzero((p < 0.0) & self.unknowns & ~near))
+        self.deep_negative += k
+        self.deep_negative_steps += int(k > 0)
+        return k
 
     def state_dict(self) -> dict:
-        return {"deep_clamped": self.deep_clamped, "deep_clamp_steps": self.deep_clamp_steps}
+        return {name: getattr(self, name) for name in self.COUNTERS}
 
     def load_state(self, state):
-        self.deep_clamped = int(state.get("deep_clamped", 0))
-        self.deep_clamp_steps = int(state.get("deep_clamp_steps", 0))
+        for name in self.COUNTERS:
+            setattr(self, name, int(state.get(name, 0)))
 
 
 class ClampEverywhere(_Floor):
@@ -548,7 +554,9 @@ class ClampEverywhere(_Floor):
     def apply(self, p, nb, surface):
         negative = p < 0.0
         if negative.any():
-            self._count(negative, nb, surface)
+            k = self._deep_negative(p, near_surface(*nb, surface))
+            self.deep_clamped += k
+            self.deep_clamp_steps += int(k > 0)
             p[negative] = 0.0
 
 
@@ -557,14 +565,16 @@ class ClampNearSurface(_Floor):
 
     def apply(self, p, nb, surface):
         near = near_surface(*nb, surface)
+        self._deep_negative(p, near)
         p[near & (p < 0.0)] = 0.0
 
 
 class NoClamp(_Floor):
-    """The solved pressure as it is (``pressure_floor = none``)."""
+    """The solved pressure as it is (``pressure_floor = none``); only counted."""
 
     def apply(self, p, nb, surface):
-        pass
+        if (p < 0.0).any():
+            self._deep_negative(p, near_surface(*nb, surface))
 
 
 FLOORS = {"everywhere": ClampEverywhere, "near_surface": ClampNearSurface, "none": NoClamp}
@@ -647,7 +657,7 @@ class CompactProjection:
 
 class ExactProjection:
     """The pressure step with the exact projection (``projection = exact``,
-    :class:`mfisph.ppe.projection.ExactSolver`): no floor (``floor`` counts nothing), the
+    :class:`mfisph.ppe.projection.ExactSolver`): no floor (``floor`` only counts), the
     walls' pressure extrapolated, the gradient the one the solve inverted."""
 
     def __init__(self, ps, gravity):
@@ -661,6 +671,7 @@ class ExactProjection:
     def pressure(self, ps, nb, geom, surface, source, step, timers):
         t0 = time.perf_counter()
         sol = self.exact.pressure(ps, nb, geom, surface, source)
+        self.floor.apply(ps.p, nb, surface)
         timers["ppe_solve"] += time.perf_counter() - t0
         return sol
 

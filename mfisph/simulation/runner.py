@@ -254,7 +254,9 @@ def _net_counts(model) -> dict:
     """The safety nets' totals so far, as output attributes (a finished or a failed run)."""
     return dict(n_wall_corrections=model.wall_corrections,
                 n_deep_clamped=model.floor.deep_clamped,
-                n_deep_clamp_steps=model.floor.deep_clamp_steps)
+                n_deep_clamp_steps=model.floor.deep_clamp_steps,
+                n_deep_negative=model.floor.deep_negative,
+                n_deep_negative_steps=model.floor.deep_negative_steps)
 
 
 def _run_figures(model, steps: int, wall: float, timers: dict) -> dict:

@@ -41,6 +41,7 @@ def classify(path, still=False):
         row["t_end"] = float(nc.t_end)
         row["wall_corrections"] = int(getattr(nc, "n_wall_corrections", -1))
         row["deep_clamp_steps"] = int(getattr(nc, "n_deep_clamp_steps", -1))
+        row["deep_negative_steps"] = int(getattr(nc, "n_deep_negative_steps", -1))
         row["lost_volume_fraction"] = float(np.max(getattr(nc, "lost_volume_fraction", 0.0)))
     ds = open_trajectory(src)
     vol = fluid_volumes(ds)

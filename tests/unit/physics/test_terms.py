@@ -83,7 +83,8 @@ def test_the_clamps_act_where_they_say():
 
 def test_the_floor_counts_the_deep_particles_it_clamps():
     """Only ``everywhere`` clamps a deep row, and it counts each one (the PPE's rows only:
-    a dummy's pressure is its wall parent's)."""
+    a dummy's pressure is its wall parent's); every floor counts the deep rows whose solved
+    pressure is negative, clamped or not."""
     m = model()
     ps = m.particles
     nb, _ = m.locate("neighbours")
@@ -99,6 +100,7 @@ def test_the_floor_counts_the_deep_particles_it_clamps():
         for _ in range(2):
             floor.apply(p.copy(), nb, surface)
         assert (floor.deep_clamped, floor.deep_clamp_steps) == (2 * expected, 2 * (expected > 0))
+        assert (floor.deep_negative, floor.deep_negative_steps) == (2 * int(deep.sum()), 2)
         again = type(floor)(unknowns)
         again.load_state(floor.state_dict())
         assert again.state_dict() == floor.state_dict()

@@ -24,7 +24,8 @@ def _run(out, *extra, env=None, check=True):
                           check=check, timeout=600)
 
 
-COUNTS = ("n_wall_corrections", "n_deep_clamped", "n_deep_clamp_steps")
+COUNTS = ("n_wall_corrections", "n_deep_clamped", "n_deep_clamp_steps", "n_deep_negative",
+          "n_deep_negative_steps")
 
 
 def _arrays(path):
@@ -76,10 +77,14 @@ def test_resume_after_sigkill_is_bitwise_identical(reference, tmp_path):
 
 
 def test_the_run_reports_its_safety_nets_as_the_output_counts_them(tmp_path):
+    """With the floor that clamps deep rows, so that this short run needs both nets; the deep
+    rows it clamped are the deep negative ones the output counts for every floor."""
     out = tmp_path / "nets.nc"
-    res = _run(out)
+    res = _run(out, "--set", "pressure_floor=everywhere")
     with netCDF4.Dataset(out) as ds:
         guard, deep, steps = int(ds.n_wall_corrections), int(ds.n_deep_clamp_steps), int(ds.n_steps)
+        assert (int(ds.n_deep_negative_steps), int(ds.n_deep_negative)) == \
+            (deep, int(ds.n_deep_clamped))
         # the per-frame running counts start at 0, never fall, and end at the totals
         for name, total in (("wall_corrections", guard), ("deep_clamp_steps", deep)):
             series = ds[name][:]
