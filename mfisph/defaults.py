@@ -339,7 +339,8 @@ class Numerics:
         above the start (the 20 s stratified tank 0.085 m/s at the end, 0.090); the ramp's
         wall guard 468 / 374 / 489 over three output intervals (301 / 463 / 462); the gallery
         within its spread (docs/results.md). ``"none"`` gains 743 % of the released PE by
-        1.1 s at dx = 0.01: the band next to the surface needs the floor.
+        1.1 s at dx = 0.01: the band next to the surface needs the floor. Inactive in a
+        closed box, whose pressure is levelled to a minimum of 0 (nothing is ever negative).
     wall_guard : bool
         Return a fluid particle that ended a step beyond a wall face to the face's side:
         the coordinate that crossed it goes back to its start-of-step value and that
@@ -427,7 +428,8 @@ class Numerics:
     def inactive(self, free_surface: bool = True) -> set:
         """Names of the settings that have no effect under the others (and, with
         ``free_surface`` False, in a closed box)."""
-        off = set() if free_surface else {"surface_gradient", "free_surface_pressure"}
+        off = set() if free_surface else {"surface_gradient", "free_surface_pressure",
+                                          "pressure_floor"}
         if self.free_surface_pressure == "extrapolated":
             off.add("surface_gradient")
         if self.ppe_source != "density":

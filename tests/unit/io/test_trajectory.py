@@ -126,3 +126,6 @@ def test_attributes_never_claim_a_setting_that_has_no_effect(short_run):
     assert "numerics_compression_only" not in ds.attrs
     assert "numerics_density_reinit" in ds.attrs and "numerics_cfl" in ds.attrs
     assert "numerics_compression_only" in num.replace(ppe_source="density").as_attrs()
+    # a closed box levels its pressure to a minimum of 0: no floor can act there
+    assert "numerics_pressure_floor" in ds.attrs
+    assert "numerics_pressure_floor" not in num.as_attrs(free_surface=False)
