@@ -328,12 +328,12 @@ class Numerics:
         clamp is not load-bearing. ``"everywhere"`` clamps a deep row (neither on the surface
         nor within one support of it; counted in every output as ``n_deep_clamped``,
         ``n_deep_clamp_steps``) in 10 / 46 / 259 of the lock exchange's 431 / 566 / 1044
-        steps at dx = 0.02 / 0.01 / 0.005 (SPS, to 2.155 s), and in 576 of 778 at dx = 0.01,
-        cfl 0.05; without those clamps a deep row keeps a negative pressure in 27 of 431 /
-        33 of 564 / 144 of 1012 steps (down to -612 / -718 / -651 Pa, 15-21 % of the run's
-        largest pressure; at dx = 0.01, cfl 0.05: 119 of 777 steps, where ``everywhere``
-        finds and clamps a deep negative row in 567 of 778: the deep clamp seeds the
-        suction it clamps) and the head speed is -5.9 / -4.7 / -1.2 % of the two-layer theory
+        steps at dx = 0.02 / 0.01 / 0.005 (SPS, to 2.155 s), and in 567 of 778 at dx = 0.01,
+        cfl 0.05; without those clamps a deep row keeps a negative pressure
+        (``n_deep_negative_steps``) in 27 of 431 / 33 of 564 / 144 of 1012 steps (down to
+        -612 / -718 / -651 Pa, 15-21 % of the run's largest pressure), and in 119 of 777 at
+        cfl 0.05: the deep clamp seeds most of the suction it clamps. The head speed is
+        -5.9 / -4.7 / -1.2 % of the two-layer theory
         (``everywhere``: -5.9 / -4.5 / -0.8 %), energy gain 0 / 0 / 0.33 % (0 / 0 / 0.29),
         wall guard 5 / 4 / 12 (1 / 3 / 24); the stress sweep 18 of 18 stable with no energy
         above the start (the 20 s stratified tank 0.085 m/s at the end, 0.090); the ramp's
