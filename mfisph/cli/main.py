@@ -132,14 +132,15 @@ def cmd_run(args):
 def _safety_nets(res) -> str:
     """What the run needed beyond the paper's scheme, in words ('' when nothing): the wall
     guard's put-backs and the steps in which the pressure floor clamped a deep row."""
-    parts = []
+    parts, names = [], []
     if res.wall_corrections:
         parts.append(f"the wall guard put back {res.wall_corrections} particle(s)")
+        names.append("n_wall_corrections")
     if res.deep_clamp_steps:
         parts.append(f"the pressure floor clamped a deep row in {res.deep_clamp_steps} of "
                      f"{res.n_steps} steps")
-    return "; ".join(parts) + (" (n_wall_corrections, n_deep_clamp_steps in the output)"
-                               if parts else "")
+        names.append("n_deep_clamp_steps")
+    return f"{'; '.join(parts)} ({', '.join(names)} in the output)" if parts else ""
 
 
 def _write_status(path, data):
