@@ -78,9 +78,12 @@ COUNTERS = {
     "wall_corrections": "fluid particles the wall guard has put back so far (cumulative)",
     "deep_clamp_steps": "steps so far in which the pressure floor clamped a deep row "
                         "(cumulative; deep: not within one support of the free surface)",
+    "deep_negative_steps": "steps so far in which a deep row's solved pressure was negative, "
+                           "clamped or not (cumulative)",
 }
-"""The safety nets' running counts, one value per frame (their totals are also the file's
-``n_wall_corrections`` and ``n_deep_clamp_steps`` attributes)."""
+"""The safety nets' running counts and the deep negative pressures', one value per frame
+(their totals are also the file's ``n_wall_corrections``, ``n_deep_clamp_steps`` and
+``n_deep_negative_steps`` attributes)."""
 
 
 class TrajectoryWriter:

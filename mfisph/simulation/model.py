@@ -96,6 +96,7 @@ class Diagnostics:
     lost: np.ndarray | None = None
     wall_corrections: int = 0
     deep_clamp_steps: int = 0
+    deep_negative_steps: int = 0
 
 
 def _lattice_sum(h_over_dx: float, dx: float, term) -> float:
@@ -329,6 +330,7 @@ class Model:
         diag.surface = surface[:nf]
         diag.wall_corrections = self.guard.corrections
         diag.deep_clamp_steps = self.floor.deep_clamp_steps
+        diag.deep_negative_steps = self.floor.deep_negative_steps
 
     # -- time step, checks, checkpoints ---------------------------------------------------
 

@@ -34,7 +34,7 @@ def _arrays(path):
     with netCDF4.Dataset(path) as ds:
         out = {v: ds[v][:].filled(np.nan) if hasattr(ds[v][:], "filled") else ds[v][:]
                for v in ("time", "x", "y", "u", "v", "p", "rho", "flags",
-                         "wall_corrections", "deep_clamp_steps")}
+                         "wall_corrections", "deep_clamp_steps", "deep_negative_steps")}
         out |= {c: np.array(getattr(ds, c)) for c in COUNTS}
         return out
 
@@ -86,7 +86,8 @@ def test_the_run_reports_its_safety_nets_as_the_output_counts_them(tmp_path):
         assert (int(ds.n_deep_negative_steps), int(ds.n_deep_negative)) == \
             (deep, int(ds.n_deep_clamped))
         # the per-frame running counts start at 0, never fall, and end at the totals
-        for name, total in (("wall_corrections", guard), ("deep_clamp_steps", deep)):
+        for name, total in (("wall_corrections", guard), ("deep_clamp_steps", deep),
+                            ("deep_negative_steps", int(ds.n_deep_negative_steps))):
             series = ds[name][:]
             assert series[0] == 0 and np.all(np.diff(series) >= 0) and series[-1] == total
     assert guard + deep > 0, "this short run is expected to need a net (else pick another)"
