@@ -320,27 +320,26 @@ class Numerics:
         next to the free surface, where a truncated support (n = 0.995 n0 on the second row)
         would otherwise demand a suction that no displacement can satisfy. Default True.
     pressure_floor : str
-        Where a negative solved (gauge) pressure is set to 0: ``"near_surface"`` (on the
-        free surface and within one support of it, where a truncated support asks for a
-        suction no displacement can meet; deeper, the ambient pressure carries a negative
-        gauge pressure), ``"everywhere"`` (no tension, as IISPH-type solvers do) or
-        ``"none"``. Default ``"near_surface"``: no deep row is ever clamped, and the deep
-        clamp is not load-bearing. ``"everywhere"`` clamps a deep row (neither on the surface
-        nor within one support of it; counted in every output as ``n_deep_clamped``,
-        ``n_deep_clamp_steps``) in 10 / 46 / 259 of the lock exchange's 431 / 566 / 1044
-        steps at dx = 0.02 / 0.01 / 0.005 (SPS, to 2.155 s), and in 567 of 778 at dx = 0.01,
-        cfl 0.05; without those clamps a deep row keeps a negative pressure
-        (``n_deep_negative_steps``) in 27 of 431 / 33 of 564 / 144 of 1012 steps (down to
-        -612 / -718 / -651 Pa, 15-21 % of the run's largest pressure), and in 119 of 777 at
-        cfl 0.05: the deep clamp seeds most of the suction it clamps. The head speed is
-        -5.9 / -4.7 / -1.2 % of the two-layer theory
-        (``everywhere``: -5.9 / -4.5 / -0.8 %), energy gain 0 / 0 / 0.33 % (0 / 0 / 0.29),
-        wall guard 5 / 4 / 12 (1 / 3 / 24); the stress sweep 18 of 18 stable with no energy
-        above the start (the 20 s stratified tank 0.085 m/s at the end, 0.090); the ramp's
-        wall guard 468 / 374 / 489 over three output intervals (301 / 463 / 462); the gallery
-        within its spread (docs/results.md). ``"none"`` gains 743 % of the released PE by
-        1.1 s at dx = 0.01: the band next to the surface needs the floor. Inactive in a
-        closed box, whose pressure is levelled to a minimum of 0 (nothing is ever negative).
+        Where a negative solved (gauge) pressure is set to 0: ``"everywhere"`` (no tension,
+        as IISPH-type solvers do), ``"near_surface"`` (on the free surface and within one
+        support of it, where a truncated support asks for a suction no displacement can
+        meet; deeper, the ambient pressure could carry a negative gauge pressure) or
+        ``"none"``. Default ``"everywhere"``. Every output counts the deep rows (neither on
+        the surface nor within one support of it) whose solved pressure was negative
+        (``n_deep_negative``, ``n_deep_negative_steps``) and those the floor clamped
+        (``n_deep_clamped``, ``n_deep_clamp_steps``). The deep clamp is load-bearing at a
+        large density ratio: with ``"near_surface"`` the lock exchange at 10000 / 1000 kg/m3
+        (dx = 0.01) diverged at t = 0.04 s, while ``"everywhere"`` runs it to 1 s (clamping a
+        deep row in 776 of 807 steps, energy gain 0.20 %). At the paper's 1300 / 1000 kg/m3
+        it is not: ``"near_surface"`` gives the lock exchange -5.9 / -4.7 / -1.2 % of the
+        two-layer theory at dx = 0.02 / 0.01 / 0.005 (``"everywhere"``: -5.9 / -4.5 /
+        -0.8 %), energy gain 0 / 0 / 0.33 % (0 / 0 / 0.29), the stress sweep 18 of 18 and
+        the gallery within their spread, and it leaves fewer deep negative pressures than a
+        floor that clamps them (dx = 0.01, cfl 0.05: 119 of 777 steps against 567 of 778:
+        the deep clamp seeds much of the suction it clamps) (docs/results.md). ``"none"``
+        gains 743 % of the released PE by 1.1 s at dx = 0.01: the band next to the surface
+        needs the floor. Inactive in a closed box, whose pressure is levelled to a minimum
+        of 0 (nothing is ever negative).
     wall_guard : bool
         Return a fluid particle that ended a step beyond a wall face to the face's side:
         the coordinate that crossed it goes back to its start-of-step value and that
@@ -406,7 +405,7 @@ class Numerics:
     density_relaxation: float = 1.0
     wall_density: str = "rest"
     compression_only: bool = True
-    pressure_floor: str = "near_surface"
+    pressure_floor: str = "everywhere"
     wall_guard: bool = True
     wall_slip: str = "at_rest"
     shifting: float = 0.0
@@ -462,7 +461,7 @@ CHOICES = {
     "pressure_gradient": ("local_symmetric", "volume_symmetric", "difference"),
     "surface_gradient": ("bulk", "renormalised"),
     "free_surface_pressure": ("dirichlet", "extrapolated"),
-    "pressure_floor": ("near_surface", "everywhere", "none"),
+    "pressure_floor": ("everywhere", "near_surface", "none"),
     "wall_surface": ("fill", "dry"),
     "wall_density": ("integrated", "rest", "summed"),
     "wall_slip": ("at_rest", "free", "no_slip"),

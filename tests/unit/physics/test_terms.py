@@ -31,8 +31,8 @@ def run(m, steps=5):
 @pytest.mark.parametrize("numerics, attr, cls", [
     ({}, "source", T.ContinuitySource),
     ({"ppe_source": "density"}, "source", T.DensitySource),
-    ({}, "floor", T.ClampNearSurface),
-    ({"pressure_floor": "everywhere"}, "floor", T.ClampEverywhere),
+    ({}, "floor", T.ClampEverywhere),
+    ({"pressure_floor": "near_surface"}, "floor", T.ClampNearSurface),
     ({"pressure_floor": "none"}, "floor", T.NoClamp),
     ({}, "position", T.CentralUpdate),
     ({"position_update": "projected"}, "position", T.ProjectedUpdate),
