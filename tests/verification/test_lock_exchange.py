@@ -169,3 +169,24 @@ def test_the_free_surface_seiche_carries_the_long_lock_ahead(tmp_path_factory):
     u_free, u_lid = head_speed(free), head_speed(lid)
     assert drift > 0.04, f"drift {drift:+.3f} m/s"
     assert abs(u_free - drift - u_lid) < 0.5 * abs(u_free - u_lid), (u_free, u_lid, drift)
+
+
+def test_a_density_ratio_of_ten_releases_no_faster_than_a_dam_break(tmp_path):
+    """10000 over 1000 kg/m3 at dx = 0.01 m, the first 0.2 s: no particle may outrun Ritter's
+    dam-break front, 2 sqrt(g H) (a release into vacuum, the fastest a column of depth H
+    collapses), and none leaves the tank. With the pressure floor left off the deep rows
+    (``near_surface``) this release blew up at t = 0.04 s (a speed of 22.6 m/s)."""
+    import dataclasses
+
+    sc = load_scene(SCENES / "lock_exchange.yaml").with_run_options(dx=0.01, t_end=0.2)
+    fluids = [dataclasses.replace(f, density=10000.0) if f.name == "heavy" else f
+              for f in sc.fluids]
+    out = tmp_path / "ratio10.nc"
+    run(dataclasses.replace(sc, fluids=fluids), out, progress=False)
+    ds = open_trajectory(out)
+    fl = (ds["kind"] == 0).values
+    depth = float(ds["y"].values[0, fl].max() + 0.5 * ds.attrs["dx"] - ds.attrs["tank_ymin"])
+    speed = np.hypot(ds["u"].values[:, fl], ds["v"].values[:, fl])
+    assert float(ds["time"].values[-1]) == pytest.approx(0.2)
+    assert speed.max() < 2.0 * np.sqrt(9.81 * depth), speed.max()
+    assert np.sum(ds.attrs["n_lost_particles"]) == 0
