@@ -465,8 +465,12 @@ class PressureEquation:
             by_particle = np.zeros(ps.n)
             by_particle[self.row_particle] = guess
             self.solver.guess = by_particle[row_particle]
+        self._index_rows(row_particle, ps.n)
+
+    def _index_rows(self, row_particle, n):
+        """``row_particle`` (row -> particle) and its inverse ``row_of`` (-1 on the dummies)."""
         self.row_particle = row_particle
-        self.row_of = np.full(ps.n, -1, dtype=np.int64)
+        self.row_of = np.full(n, -1, dtype=np.int64)
         self.row_of[row_particle] = np.arange(row_particle.shape[0])
 
     def assemble(self, ps, nb, geom, surface, source, step=0):
@@ -507,9 +511,7 @@ class PressureEquation:
 
     def load_state(self, state):
         if "ppe_rows" in state:
-            self.row_particle = state["ppe_rows"].astype(np.int64)
-            self.row_of = np.full(self.row_of.shape[0], -1, dtype=np.int64)
-            self.row_of[self.row_particle] = np.arange(self.row_particle.shape[0])
+            self._index_rows(state["ppe_rows"].astype(np.int64), self.row_of.shape[0])
         if state["ppe_guess"].size:
             self.solver.guess = state["ppe_guess"][self.row_particle].copy()
         self.solver.total_iterations = int(state["ppe_iterations"])
