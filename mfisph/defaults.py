@@ -68,6 +68,29 @@ class Numerics:
         below this fraction of the full-support lattice value. Default 0.9: on the starting
         lattice it flags the top row only (fill 0.75 at h = 1.5 dx) and leaves the second
         (0.98) in the PPE.
+    free_surface_detection : str
+        How a fluid particle is found on the free surface. ``"fill"``: the
+        ``free_surface_threshold`` test. ``"scan"``: Marrone et al. (2010): the smallest
+        eigenvalue lam of the support's moment matrix (1 on a full support; 0.50-0.58 on the
+        starting lattice's top row, 0.84-0.88 on the second) flags lam <= 0.2 as surface,
+        and for 0.2 < lam <= 0.75 a particle is on the surface unless a neighbour lies in
+        the scan region on the empty side of its support
+        (:class:`~mfisph.physics.terms.ScanRegionSurface`). Default ``"fill"``. The fill test
+        leaves gaps in a disordered surface: still tank at dx = 0.01 to 5 s, the highest
+        particle of 25 of the 50 columns one dx wide is not flagged at the end (the top row
+        sinks 0.2 dx into the second within 0.06 s and fills its support past 0.9), the scan
+        leaves 11. But with ``free_surface_pressure = dirichlet`` those gaps carry the top
+        row: flagged, it is held at P = 0 at its sunken centres, and the still tank ends
+        far noisier (peak 1.00 against 0.18 m/s over 5 s, median 0.032 against 0.015 m/s at
+        the end, 868 wall-guard events against 0, a deep row clamped in 515 of 1303 steps
+        against 5), the lock exchange with SPS to 1.1 s -6.0 / -5.5 % against the two-layer
+        theory at dx = 0.02 / 0.01 (fill: -5.9 / -4.5 %) with 71 / 201 wall-guard events (0 /
+        0). With ``extrapolated`` surface rows it closes every gap (0 of 50) and the still
+        tank ends as quiet (median 0.012 m/s in both, peak at the end 0.045 against 0.067,
+        over the 5 s 0.099 against 0.069), but the lock exchange runs -10.2 / -6.8 % (fill:
+        -8.6 / -4.2 %) (``mfisph run config/scenes/still_tank.yaml --dx 0.01 --t-end 5
+        --set free_surface_detection=scan``; ``mfisph run config/scenes/lock_exchange.yaml
+        --dx D --turbulence on --t-end 1.1 --set ...``, ``../shared/tools/health.py``).
     wall_surface : str
         Which wall particles hold P = 0 (with their dummies) in a free-surface scene.
         ``"fill"``: the fluid's test above. ``"dry"``: those whose highest fluid neighbour
@@ -287,6 +310,23 @@ class Numerics:
         :class:`~mfisph.physics.terms.ContinuitySource`. Dummy particles always mirror their
         wall parent's pressure (Shao & Lo 2003); a hydrostatic or a Neumann (Adami et al.
         2012) extrapolation instead leaks at the bed corners of the lock exchange.
+    divergence_form : str
+        The SPH divergence of the continuity source (its div u* term and the integration of
+        n_int). ``"plain"``: sum_b V_b (u_b - u_a) . grad_a W_ab. ``"corrected"``: with the
+        kernel gradient correction M_a^-1 grad_a W_ab (Bonet & Lok 1999;
+        :func:`~mfisph.physics.operators.corrected_velocity_divergence`), exact for a linear
+        velocity on any support (the plain sum is off by the support's disorder, and by about
+        half on the free surface); kept plain where M's smallest eigenvalue is under 0.25.
+        Default ``"plain"``: the eq-12 Laplacian is not the corrected divergence of the
+        gradient, and with the corrected source the pressure gets deep negative noise: still
+        tank at dx = 0.01 to 5 s, a deep row clamped in 471 of 1300 steps (5), peak speed 0.40
+        against 0.18 m/s; the lock exchange with SPS to 1.1 s -8.6 / -7.4 % against the
+        two-layer theory at dx = 0.02 / 0.01 (plain: -5.9 / -4.5 %), a deep clamp in 95 / 168
+        steps (4 / 17), 28 / 39 wall-guard events (0 / 0). With ``pressure_gradient =
+        volume_symmetric`` and ``free_surface_pressure = extrapolated`` (no local base, whose
+        work the projection's dissipation balances) it takes dx = 0.01 from -16.3 to -7.8 %,
+        but dx = 0.02 stays at -21.0 % (-21.4) and dx = 0.005 runs -7.2 % with a deep clamp
+        in 325 of 507 steps: no convergence towards the theory.
     density_relaxation : float
         Weight of the density-invariant term (1 = the paper's eq 7). Default 1.0.
     wall_density : str
@@ -383,6 +423,7 @@ class Numerics:
     dt_max: float = 0.01
     dt_min: float = 1e-7
     free_surface_threshold: float = 0.9
+    free_surface_detection: str = "fill"
     wall_surface: str = "dry"
     interface_tolerance: float = 0.1
     ppe_solver: str = "amg"
@@ -402,6 +443,7 @@ class Numerics:
     density_timescale: str = "body_force"
     position_update: str = "central"
     ppe_source: str = "continuity"
+    divergence_form: str = "plain"
     density_relaxation: float = 1.0
     wall_density: str = "rest"
     compression_only: bool = True
@@ -428,13 +470,17 @@ class Numerics:
         """Names of the settings that have no effect under the others (and, with
         ``free_surface`` False, in a closed box)."""
         off = set() if free_surface else {"surface_gradient", "free_surface_pressure",
-                                          "pressure_floor"}
+                                          "pressure_floor", "free_surface_threshold",
+                                          "free_surface_detection", "wall_surface"}
+        if self.free_surface_detection == "scan" and self.wall_surface == "dry":
+            off.add("free_surface_threshold")
         if self.free_surface_pressure == "extrapolated":
             off.add("surface_gradient")
         if self.ppe_source != "density":
             off.add("compression_only")
         else:
-            off.update({"density_reinit", "density_reinit_target", "wall_density"})
+            off.update({"density_reinit", "density_reinit_target", "wall_density",
+                        "divergence_form"})
         if self.density_reinit == 0.0:
             off.add("density_reinit_target")
         if self.projection == "exact":
@@ -454,6 +500,7 @@ CHOICES = {
     "ppe_amg_prolongation": ("filtered", "full"),
     "ppe_row_order": ("cells", "particle"),
     "ppe_source": ("continuity", "density"),
+    "divergence_form": ("plain", "corrected"),
     "density_reinit_target": ("predicted", "moved"),
     "density_timescale": ("step", "body_force"),
     "position_update": ("central", "projected"),
@@ -462,6 +509,7 @@ CHOICES = {
     "surface_gradient": ("bulk", "renormalised"),
     "free_surface_pressure": ("dirichlet", "extrapolated"),
     "pressure_floor": ("everywhere", "near_surface", "none"),
+    "free_surface_detection": ("fill", "scan"),
     "wall_surface": ("fill", "dry"),
     "wall_density": ("integrated", "rest", "summed"),
     "wall_slip": ("at_rest", "free", "no_slip"),

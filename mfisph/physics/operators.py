@@ -303,6 +303,46 @@ def velocity_divergence(offsets, nbr, rx, ry, dwr, vol, u, v):
 
 
 @njit(cache=True, parallel=True)
+def corrected_velocity_divergence(offsets, nbr, rx, ry, dwr, vol, u, v, min_eigenvalue):
+    """div u_a = sum_b V_b (u_b - u_a) . M_a^-1 grad_a W_ab, 1/s, with the moment matrix
+    M_a = sum_b V_b (r_b - r_a) x grad_a W_ab (kernel-gradient correction, Bonet & Lok 1999):
+    exact for a linear velocity on any support, so a disordered or truncated support adds no
+    divergence of its own to a smooth flow. Where M's smallest eigenvalue is below
+    ``min_eigenvalue`` (spray, a thin jet) the plain sum is kept. Walls: u = 0."""
+    n = offsets.shape[0] - 1
+    out = np.empty(n)
+    for a in prange(n):
+        mxx = 0.0
+        mxy = 0.0
+        myy = 0.0
+        gxx = 0.0
+        gxy = 0.0
+        gyx = 0.0
+        gyy = 0.0
+        for k in range(offsets[a], offsets[a + 1]):
+            b = nbr[k]
+            f = vol[b] * dwr[k]
+            mxx -= f * rx[k] * rx[k]
+            mxy -= f * rx[k] * ry[k]
+            myy -= f * ry[k] * ry[k]
+            du = f * (u[b] - u[a])
+            dv = f * (v[b] - v[a])
+            # G_ij = sum_b V_b (u_b - u_a)_i (grad_a W_ab)_j
+            gxx += du * rx[k]
+            gxy += du * ry[k]
+            gyx += dv * rx[k]
+            gyy += dv * ry[k]
+        half = 0.5 * (mxx + myy)
+        lam = half - np.sqrt(0.25 * (mxx - myy) ** 2 + mxy * mxy)
+        if lam < min_eigenvalue:
+            out[a] = gxx + gyy
+            continue
+        # div = tr(G M^-1), M^-1 = [[myy, -mxy], [-mxy, mxx]] / det
+        out[a] = (gxx * myy - (gxy + gyx) * mxy + gyy * mxx) / (mxx * myy - mxy * mxy)
+    return out
+
+
+@njit(cache=True, parallel=True)
 def fluid_solid_density(offsets, nbr, w, w0, is_fluid):
     """Number density split into its fluid and solid parts, (n_f, n_s), 1/m^2 (self included).
 

@@ -30,6 +30,7 @@ from numba import njit, prange
 
 from mfisph.case.particles import KIND_DUMMY, KIND_FLUID, KIND_WALL, solid_normals
 from mfisph.physics.operators import (
+    corrected_velocity_divergence,
     extrapolated_surface_acceleration,
     fluid_solid_density,
     highest_fluid_neighbour,
@@ -41,7 +42,7 @@ from mfisph.physics.operators import (
     surface_extrapolation,
     velocity_divergence,
 )
-from mfisph.physics.surfaces import interface_flags, near_surface
+from mfisph.physics.surfaces import interface_flags, near_surface, scan_region_surface
 from mfisph.ppe.pressure import PressureSolver, assemble
 from mfisph.ppe.projection import ExactSolver
 
@@ -68,17 +69,22 @@ class FreeSurface:
         self.up = -g / max(float(np.hypot(*g)), 1e-300)
         self.ballistic = None
 
-    def detect(self, ps, nb, w, w0, is_fluid):
-        n_fl, n_so = fluid_solid_density(*nb, w, w0, is_fluid)
+    def detect(self, ps, nb, geom, w0, is_fluid):
+        n_fl, n_so = fluid_solid_density(*nb, geom[2], w0, is_fluid)
         self.ballistic = n_fl[:ps.nfluid] <= w0 * (1.0 + 1e-12)
         fill = n_fl / np.maximum(self.n0 - n_so, 1e-3 * self.n0)
         surface = fill < self.threshold
+        self._fluid_test(ps, nb, geom, surface)
         if self.dry_walls:
             height = self.up[0] * ps.x + self.up[1] * ps.y
             top = highest_fluid_neighbour(*nb, height, is_fluid)
             surface = np.where(is_fluid, surface, top < height - 0.5 * self.dx)
         surface[ps.kind == KIND_DUMMY] = False
         return surface
+
+    @staticmethod
+    def _fluid_test(ps, nb, geom, surface):
+        """The fluid's flags: the fill test as computed (``free_surface_detection = fill``)."""
 
     @staticmethod
     def compatible(source, ps):
@@ -98,13 +104,36 @@ class FreeSurface:
             self.ballistic = state["ballistic"].copy()
 
 
+class ScanRegionSurface(FreeSurface):
+    """The fluid's free surface by Marrone et al. (2010)
+    (:func:`~mfisph.physics.surfaces.scan_region_surface`,
+    ``free_surface_detection = scan``): a particle whose support is cut on one side is on the
+    surface only if no neighbour covers that side, so a top-row particle pushed into the row
+    below (fill above the threshold) stays flagged, and a gap in a disordered bulk does not
+    read as surface. The wall particles take :class:`FreeSurface`'s test."""
+
+    LAMBDA_SURFACE = 0.2
+    LAMBDA_INTERIOR = 0.75
+
+    def __init__(self, threshold: float, n0: float, dry_walls: bool, dx: float, gravity,
+                 scan: float):
+        super().__init__(threshold, n0, dry_walls, dx, gravity)
+        self.scan = scan
+
+    def _fluid_test(self, ps, nb, geom, surface):
+        rx, ry, _, dwr = geom
+        flags, _ = scan_region_surface(*nb, rx, ry, dwr, ps.vol, ps.nfluid, self.scan,
+                                       self.LAMBDA_SURFACE, self.LAMBDA_INTERIOR)
+        surface[:ps.nfluid] = flags
+
+
 class PinnedLevel:
     """No free surface (a closed box): the topmost fluid particle alone holds P = 0, which
     pins the pressure level of an otherwise pure-Neumann problem."""
 
     ballistic = None
 
-    def detect(self, ps, nb, w, w0, is_fluid):
+    def detect(self, ps, nb, geom, w0, is_fluid):
         surface = np.zeros(ps.n, dtype=bool)
         surface[int(np.argmax(np.where(is_fluid, ps.y, -np.inf)))] = True
         return surface
@@ -201,12 +230,22 @@ def make_walls(wall_slip: str, scene, dx: float, ps):
 # -- the PPE source (eq 7) ----------------------------------------------------------------
 
 
-def _fluid_divergence(ps, nb, geom):
-    """div u at every particle with the walls at rest (1/s)."""
+def _fluid_divergence(ps, nb, geom, corrected=False):
+    """div u at every particle with the walls at rest (1/s); ``corrected``: with the kernel
+    gradient correction (``divergence_form = corrected``)."""
     vel_u, vel_v = ps.u.copy(), ps.v.copy()
     vel_u[ps.nfluid:] = 0.0
     vel_v[ps.nfluid:] = 0.0
+    if corrected:
+        return corrected_velocity_divergence(*nb, *geom[:2], geom[3], ps.vol, vel_u, vel_v,
+                                             CORRECTION_MIN_EIGENVALUE)
     return velocity_divergence(*nb, *geom[:2], geom[3], ps.vol, vel_u, vel_v)
+
+
+CORRECTION_MIN_EIGENVALUE = 0.25
+"""Below this smallest eigenvalue of the moment matrix (full support 1, the starting
+lattice's top row 0.50) the kernel gradient correction is not applied: a thin jet's M^-1
+would multiply its noise."""
 
 
 class ContinuitySource:
@@ -231,8 +270,9 @@ class ContinuitySource:
     """
 
     def __init__(self, n0: float, held: np.ndarray, relaxation: float, reinit: float,
-                 tau: float = 0.0, pull_moved: bool = False, summed=None):
+                 tau: float = 0.0, pull_moved: bool = False, summed=None, corrected=False):
         self.n0 = n0
+        self.corrected = corrected
         self.summed = summed
         self.relaxation = relaxation
         self.reinit = reinit
@@ -243,7 +283,7 @@ class ContinuitySource:
         self.full = np.zeros(0, dtype=bool)  # the next step's pull: full support, not held
 
     def rhs(self, ps, nb, geom, n_star, dt):
-        div = _fluid_divergence(ps, nb, geom)
+        div = _fluid_divergence(ps, nb, geom, self.corrected)
         n = self.n_int
         if self.summed is not None:
             n = n.copy()
@@ -253,7 +293,7 @@ class ContinuitySource:
 
     def advance(self, ps, nb, geom, n_star, surface, dt):
         """Integrate n_int over the step with the corrected velocity."""
-        div = _fluid_divergence(ps, nb, geom)
+        div = _fluid_divergence(ps, nb, geom, self.corrected)
         n_new = self.n_int * (1.0 - dt * div)
         if self.wants_start_density:
             self.full = ~near_surface(*nb, surface) & ~self.held
@@ -340,7 +380,8 @@ def make_source(num, n0: float, ps, tau: float = 0.0):
         held = (ps.kind == KIND_DUMMY) if integrated else (ps.kind != KIND_FLUID)
         summed = (ps.kind == KIND_WALL) if num.wall_density == "summed" else None
         return ContinuitySource(n0, held, num.density_relaxation, num.density_reinit, tau,
-                                pull_moved=num.density_reinit_target == "moved", summed=summed)
+                                pull_moved=num.density_reinit_target == "moved", summed=summed,
+                                corrected=num.divergence_form == "corrected")
     return DensitySource(n0, num.density_relaxation, num.compression_only, tau)
 
 

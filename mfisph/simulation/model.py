@@ -60,6 +60,7 @@ from mfisph.physics.terms import (
     PressureEquation,
     PressureGradient,
     ProjectedUpdate,
+    ScanRegionSurface,
     WallGuard,
     WallsAtRest,
     body_force_step,
@@ -170,10 +171,14 @@ class Model:
                                             lattice_coefficient_sum(num.h_over_dx, dx, code))
                         if scene.free_surface and num.free_surface_pressure == "extrapolated"
                         else DirichletSurface(ps))
-        surface = (FreeSurface(num.free_surface_threshold, n0, num.wall_surface == "dry", dx,
-                               scene.gravity)
-                   if scene.free_surface
-                   else PinnedLevel())
+        surface_args = (num.free_surface_threshold, n0, num.wall_surface == "dry", dx,
+                        scene.gravity)
+        if not scene.free_surface:
+            surface = PinnedLevel()
+        elif num.free_surface_detection == "scan":
+            surface = ScanRegionSurface(*surface_args, scan=2.0 * h / 3.0)
+        else:
+            surface = FreeSurface(*surface_args)
         return cls(
             scene=scene, dx=dx, numerics=num, particles=ps, h=h, n0=n0,
             closure=make_closure(scene.turbulence_model, scene.cs, num.c_i, dx),
@@ -287,7 +292,7 @@ class Model:
         is_fluid = ps.kind == KIND_FLUID
         mixed = shepard_fluid_density(*nb, geom[2], w0, ps.rho0, is_fluid, ps.rho0.min())
         ps.rho[ps.nfluid:] = mixed[ps.nfluid:]
-        surface = self.surface.detect(ps, nb, geom[2], w0, is_fluid)
+        surface = self.surface.detect(ps, nb, geom, w0, is_fluid)
         self.timers["ppe_assembly"] += time.perf_counter() - t0
         return n_star, mixed, surface
 

@@ -289,7 +289,7 @@ def test_only_the_wall_above_the_water_holds_the_surface_pressure(wall_surface):
     ps = m.particles
     nb, geom = m.locate("neighbours")
     w0 = kernel_w(0.0, m.h, KERNELS[m.numerics.kernel])
-    surface = m.surface.detect(ps, nb, geom[2], w0, ps.kind == 0)
+    surface = m.surface.detect(ps, nb, geom, w0, ps.kind == 0)
     wall = ps.kind == 1
     assert not (surface & wall & (ps.y < 0.2)).any()
     assert (surface[wall & (ps.y > 0.2 + 2 * m.h)]).all()
