@@ -203,6 +203,21 @@ class Numerics:
         (P_b - P_a). Default ``"local_symmetric"``: the plain symmetric form diverged at the
         bed of a 0.5 m deep tank; the difference form (as the renormalised forms of Bonet &
         Lok 1999 do) lets particles pair and leak through walls.
+    interface_pressure : str
+        The pair pressure of the symmetric gradient forms. ``"mean"``: (P_a + P_b)/2, so a
+        light particle next to a heavy one is accelerated by its neighbour's pressure with
+        1/rho_a where the eq-12 Laplacian the PPE inverts assumes 2/(rho_a + rho_b): the
+        correction overshoots the pressure's intent at every interface pair by (rho_b -
+        rho_a)/(rho_a + rho_b) (13 % at the paper's 1300 / 1000 kg/m3, 82 % at 10000 / 1000).
+        ``"weighted"``: (rho_b P_a + rho_a P_b)/(rho_a + rho_b) (Hu & Adams 2006), the same
+        within one fluid, whose P_b enters with 2/(rho_a + rho_b) as in the Laplacian; the
+        pair forces stay equal and opposite. The local base is taken off both pressures
+        before the weighting. Default ``"weighted"``: the lock exchange at 10000 / 1000 kg/m3
+        no longer needs the deep pressure floor (``pressure_floor``), and at the paper's
+        densities (SPS, ``pressure_floor = everywhere`` in both) the front is as close and
+        the dx = 0.005 run gains no energy: -4.3 / -5.1 % against the two-layer theory at
+        dx = 0.02 / 0.01 to 1.1 s (``mean``: -5.9 / -4.5 %), dx = 0.005 to 2.155 s -0.9 %
+        with an energy gain of 0.00 % (``mean``: -0.8 %, 0.29 %).
     surface_gradient : str
         The pressure gradient on free-surface particles (P = 0, paper 4.2) in the compact
         projection. ``"bulk"``: the ``pressure_gradient`` form there too. ``"renormalised"``: M^-1
@@ -363,23 +378,25 @@ class Numerics:
         Where a negative solved (gauge) pressure is set to 0: ``"everywhere"`` (no tension,
         as IISPH-type solvers do), ``"near_surface"`` (on the free surface and within one
         support of it, where a truncated support asks for a suction no displacement can
-        meet; deeper, the ambient pressure could carry a negative gauge pressure) or
-        ``"none"``. Default ``"everywhere"``. Every output counts the deep rows (neither on
-        the surface nor within one support of it) whose solved pressure was negative
-        (``n_deep_negative``, ``n_deep_negative_steps``) and those the floor clamped
-        (``n_deep_clamped``, ``n_deep_clamp_steps``). The deep clamp is load-bearing at a
-        large density ratio: with ``"near_surface"`` the lock exchange at 10000 / 1000 kg/m3
-        (dx = 0.01) diverged at t = 0.04 s, while ``"everywhere"`` runs it to 1 s (clamping a
-        deep row in 776 of 807 steps, energy gain 0.20 %). At the paper's 1300 / 1000 kg/m3
-        it is not: ``"near_surface"`` gives the lock exchange -5.9 / -4.7 / -1.2 % of the
-        two-layer theory at dx = 0.02 / 0.01 / 0.005 (``"everywhere"``: -5.9 / -4.5 /
-        -0.8 %), energy gain 0 / 0 / 0.33 % (0 / 0 / 0.29), the stress sweep 18 of 18 and
-        the gallery within their spread, and it leaves fewer deep negative pressures than a
-        floor that clamps them (dx = 0.01, cfl 0.05: 119 of 777 steps against 567 of 778:
-        the deep clamp seeds much of the suction it clamps) (docs/results.md). ``"none"``
-        gains 743 % of the released PE by 1.1 s at dx = 0.01: the band next to the surface
-        needs the floor. Inactive in a closed box, whose pressure is levelled to a minimum
-        of 0 (nothing is ever negative).
+        meet; deeper, the ambient pressure carries a negative gauge pressure) or ``"none"``.
+        Default ``"near_surface"``: no deep particle is ever clamped. Every output counts the
+        deep rows (neither on the surface nor within one support of it) whose solved
+        pressure was negative (``n_deep_negative``, ``n_deep_negative_steps``) and those the
+        floor clamped (``n_deep_clamped``, ``n_deep_clamp_steps``; 0 with this default).
+        With ``interface_pressure = mean`` the deep clamp was load-bearing at a large density
+        ratio (the lock exchange at 10000 / 1000 kg/m3, dx = 0.01, diverged at t = 0.04 s
+        with ``"near_surface"``: a period-two oscillation of the interface pressure, the
+        correction overshooting by 82 % there); with ``weighted`` it runs to 1 s with either
+        floor (``"near_surface"``: 741 steps, deep negative rows in 664, energy gain 0;
+        ``"everywhere"``: deep clamps in 670 of 733 steps). With ``weighted``, SPS, to
+        1.1 s at dx = 0.02 / 0.01 and to 2.155 s at 0.005: ``"near_surface"`` -4.8 / -5.5 /
+        -0.5 % against the two-layer theory, ``"everywhere"`` -4.3 / -5.1 / -0.9 %, energy
+        gain 0 in all six; at dx = 0.005 deep negative rows in 194 of 1008 steps, left as
+        they are, against 236 of 1006 clamped (docs/results.md). ``"none"`` diverges: the
+        band next to the surface needs the floor (dx = 0.01 with ``mean``: +743 % of the
+        released PE by 1.1 s; density ratio 10 with ``weighted``: lost particles at 0.44 s).
+        Inactive in a closed box, whose pressure is levelled to a minimum of 0 (nothing is
+        ever negative).
     wall_guard : bool
         Return a fluid particle that ended a step beyond a wall face to the face's side:
         the coordinate that crossed it goes back to its start-of-step value and that
@@ -436,6 +453,7 @@ class Numerics:
     wall_layers: int = 0
     projection: str = "compact"
     pressure_gradient: str = "local_symmetric"
+    interface_pressure: str = "weighted"
     surface_gradient: str = "bulk"
     free_surface_pressure: str = "dirichlet"
     density_reinit: float = 0.02
@@ -447,7 +465,7 @@ class Numerics:
     density_relaxation: float = 1.0
     wall_density: str = "rest"
     compression_only: bool = True
-    pressure_floor: str = "everywhere"
+    pressure_floor: str = "near_surface"
     wall_guard: bool = True
     wall_slip: str = "at_rest"
     shifting: float = 0.0
@@ -476,6 +494,8 @@ class Numerics:
             off.add("free_surface_threshold")
         if self.free_surface_pressure == "extrapolated":
             off.add("surface_gradient")
+        if self.pressure_gradient == "difference":
+            off.add("interface_pressure")
         if self.ppe_source != "density":
             off.add("compression_only")
         else:
@@ -487,6 +507,7 @@ class Numerics:
             off.update({"ppe_solver", "ppe_rtol", "ppe_maxiter", "ppe_amg_theta",
                         "ppe_amg_prolongation", "ppe_row_order",
                         "ppe_rebuild_every", "pressure_gradient", "pressure_floor",
+                        "interface_pressure",
                         "wall_density", "surface_gradient", "free_surface_pressure"})
         elif self.ppe_solver != "amg":
             off.update({"ppe_rebuild_every", "ppe_rtol", "ppe_maxiter", "ppe_amg_theta",
@@ -506,6 +527,7 @@ CHOICES = {
     "position_update": ("central", "projected"),
     "projection": ("compact", "exact"),
     "pressure_gradient": ("local_symmetric", "volume_symmetric", "difference"),
+    "interface_pressure": ("mean", "weighted"),
     "surface_gradient": ("bulk", "renormalised"),
     "free_surface_pressure": ("dirichlet", "extrapolated"),
     "pressure_floor": ("everywhere", "near_surface", "none"),

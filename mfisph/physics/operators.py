@@ -207,7 +207,7 @@ def stress_divergence(offsets, nbr, rx, ry, dwr, vol, rho, txx, txy, tyy, nfluid
 
 @njit(cache=True, parallel=True)
 def pressure_acceleration(offsets, nbr, rx, ry, dwr, vol, rho, p, nfluid, symmetric,
-                          local_base):
+                          local_base, weighted=False):
     """-(1/rho) grad P for the first ``nfluid`` particles, m/s^2 (paper eq 8, 11).
 
     symmetric=True: -(1/rho_a) sum_b V_b (P_a + P_b) grad_a W_ab (Colagrossi & Landrini 2003),
@@ -232,11 +232,21 @@ def pressure_acceleration(offsets, nbr, rx, ry, dwr, vol, rho, p, nfluid, symmet
             for k in range(offsets[a], offsets[a + 1]):
                 base = min(base, p[nbr[k]])
         pa = sgn * (p[a] - base) - base
-        for k in range(offsets[a], offsets[a + 1]):
-            b = nbr[k]
-            f = vol[b] * (pa + p[b]) * dwr[k]
-            sx += f * rx[k]
-            sy += f * ry[k]
+        if weighted:
+            for k in range(offsets[a], offsets[a + 1]):
+                b = nbr[k]
+                # 2 / (rho_a + rho_b) times rho_b (P_a - B) + rho_a (P_b - B): the
+                # density-weighted pair pressure, (P_a + P_b - 2B) within one fluid
+                f = (vol[b] * 2.0 * (rho[b] * (pa + base) + rho[a] * (p[b] - base))
+                     / (rho[a] + rho[b]) * dwr[k])
+                sx += f * rx[k]
+                sy += f * ry[k]
+        else:
+            for k in range(offsets[a], offsets[a + 1]):
+                b = nbr[k]
+                f = vol[b] * (pa + p[b]) * dwr[k]
+                sx += f * rx[k]
+                sy += f * ry[k]
         ax[a] = -sx / rho[a]
         ay[a] = -sy / rho[a]
     return ax, ay

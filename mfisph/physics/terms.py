@@ -640,15 +640,17 @@ class PressureGradient:
     """A surface particle whose moment matrix has a smallest eigenvalue below this keeps the
     bulk form (the lattice's top row has 0.50, a wall corner of the surface 0.58)."""
 
-    def __init__(self, form: str, renormalise_surface: bool = False, surface_rows=None):
+    def __init__(self, form: str, renormalise_surface: bool = False, surface_rows=None,
+                 weighted: bool = False):
         self.symmetric, self.local_base = self.FORMS[form]
+        self.weighted = weighted and self.symmetric
         self.renormalise_surface = renormalise_surface
         self.surface_rows = surface_rows
 
     def acceleration(self, ps, nb, geom, surface):
         nf = ps.nfluid
         ax, ay = pressure_acceleration(*nb, *geom[:2], geom[3], ps.vol, ps.rho, ps.p,
-                                       nf, self.symmetric, self.local_base)
+                                       nf, self.symmetric, self.local_base, self.weighted)
         if self.surface_rows is not None:
             ax, ay = self.surface_rows.acceleration(ps, nb, geom, surface, ax, ay)
         if self.renormalise_surface:

@@ -199,7 +199,8 @@ class Model:
                                                  scene.free_surface
                                                  and num.surface_gradient == "renormalised"
                                                  and num.free_surface_pressure == "dirichlet"),
-                                             surface_rows=surface_rows),
+                                             surface_rows=surface_rows,
+                                             weighted=num.interface_pressure == "weighted"),
                             surface.gauge)),
             position=CentralUpdate() if num.position_update == "central" else ProjectedUpdate(),
             shifting=FickianShifting(num.shifting, h) if num.shifting > 0.0 else NoShifting(),

@@ -174,8 +174,10 @@ def test_the_free_surface_seiche_carries_the_long_lock_ahead(tmp_path_factory):
 def test_a_density_ratio_of_ten_releases_no_faster_than_a_dam_break(tmp_path):
     """10000 over 1000 kg/m3 at dx = 0.01 m, the first 0.2 s: no particle may outrun Ritter's
     dam-break front, 2 sqrt(g H) (a release into vacuum, the fastest a column of depth H
-    collapses), and none leaves the tank. With the pressure floor left off the deep rows
-    (``near_surface``) this release blew up at t = 0.04 s (a speed of 22.6 m/s)."""
+    collapses), and none leaves the tank, with no deep row clamped (``pressure_floor =
+    near_surface``). With the interface's pair pressure the mean of the two
+    (``interface_pressure = mean``) instead of density-weighted, this release blew up at
+    t = 0.04 s (a speed of 22.6 m/s) unless the floor clamped the deep rows too."""
     import dataclasses
 
     sc = load_scene(SCENES / "lock_exchange.yaml").with_run_options(dx=0.01, t_end=0.2)
@@ -190,3 +192,4 @@ def test_a_density_ratio_of_ten_releases_no_faster_than_a_dam_break(tmp_path):
     assert float(ds["time"].values[-1]) == pytest.approx(0.2)
     assert speed.max() < 2.0 * np.sqrt(9.81 * depth), speed.max()
     assert np.sum(ds.attrs["n_lost_particles"]) == 0
+    assert int(ds.attrs["n_deep_clamp_steps"]) == 0
