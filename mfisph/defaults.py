@@ -256,8 +256,14 @@ class Numerics:
         dx = 0.01 and 0.005 (-4.2 / +1.2 % against -4.5 / -0.8 %) but slower at dx = 0.02
         (median -8.6 against -5.8 % over five output intervals), the energy gain at dx = 0.005
         is 0.60 against 0.29 %, and the wall guard fires more (ramp 955 against 693). Not the
-        default: the coarse front, that energy and the wall guard get worse. Closed boxes and
-        the exact projection are unaffected.
+        default: the coarse front, that energy and the wall guard get worse. With the
+        weighted pair pressure and the near-surface floor (``snakemake -j2 surface``, the
+        latest): still tank at dx = 0.02 / 0.01 and two layers at rest at 0.01, to 5 s, peak
+        0.065 / 0.070 / 0.067 against 0.175 / 0.122 / 0.131 m/s, median at the end 0.012 /
+        0.012 / 0.012 against 0.021 / 0.013 / 0.014 m/s; the lock exchange to 2.155 s -8.9 /
+        -5.6 / +0.3 % against -6.5 / -5.5 / -0.4 % of the theory for each lattice's depth at
+        dx = 0.02 / 0.01 / 0.005, no energy gain in either, the wall guard 7 / 13 / 20 against
+        4 / 5 / 9 times. Closed boxes and the exact projection are unaffected.
     position_update : str
         ``"central"``: r(t+dt) = r + (u + u(t+dt))/2 dt, the paper's eq 9; ``"projected"``:
         r(t+dt) = r + u(t+dt) dt, the positions whose density the PPE corrected.
