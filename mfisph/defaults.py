@@ -43,16 +43,21 @@ class Numerics:
     cfl : float
         Advective time-step factor: dt <= cfl * h / max|u|, the maximum over the fluid
         particles that had a fluid neighbour at the last step (a ballistic spray particle
-        does not set the step). Default 0.2. Lock exchange with SPS to 1.1 s against
-        0.446 m/s, cfl -10 / 0 / +10 %: at dx = 0.02 and 0.01 the body-force limit sets the
-        step from cfl ~0.14 and ~0.18 on, so the three are one run (-5.9 and -4.5 %, no
-        energy gain; how much one run's number means: ``snakemake -j2 spread``); at
-        dx = 0.005 -0.2 / -1.0 / +0.2 % with energy gains of 0.42 / 0.32 / 0.55 % of the
-        released PE. At 0.1 (``density_reinit`` 0, ``density_timescale = step``) -14.1 / -8.6
-        / -2.6 % and 0.00 / 0.00 / 0.84 %, in twice the steps (dx = 0.005 to 2.155 s: 1039
-        against 1926). 0.25 runs the dx = 0.005 lock exchange to 2.155 s too (with
-        ``density_reinit_target = predicted``: +0.8 %, energy gain 1.62 %); the default keeps a
-        margin below it, as the gain grows with the step.
+        does not set the step). Default 0.25. At dx = 0.02 and 0.01 the body-force limit
+        sets the step of the lock exchange from cfl ~0.14 and ~0.18 on, so there 0.2 and 0.25
+        are one run (-4.8 and -5.5 % against the two-layer theory to 2.155 s, no energy
+        gain); at dx = 0.005 0.25 runs it in 851 steps instead of 1008 with 0.2, +0.1 against
+        -0.5 %, no energy gain in either, and 15-18 % less wall time (31.0 / 32.3 against
+        36.3 / 39.7 s on 2 threads, alternating in one sitting, ``mfisph wallclock ...
+        --set cfl=C``); the spread's five output intervals at dx = 0.005 give -0.6 ... +0.5 %
+        (median 0.0 %, no energy gain) against -0.4 ... +3.7 % with 0.2 (median +0.2 %).
+        The ramp at dx = 0.01 is body-force limited too (the same 884 steps); the dam break's
+        surge at T = 3.345 runs -11.9 / -5.6 / -1.7 % at dx = 0.02 / 0.01 / 0.005 with 34 /
+        64 / 285 wall-guard events (0.2: -12.0 / -6.5 / -0.9 %, 20 / 131 / 350). With the mean
+        pair pressure (``interface_pressure = mean``) the dx = 0.005 run gained 0.43 % of the
+        released PE at cfl 0.25 against 0.29 % at 0.2, and 0.2 was kept as a margin; at 0.1
+        (``density_reinit`` 0, ``density_timescale = step``) the front was -14.1 / -8.6 /
+        -2.6 % in twice the steps.
     visc_factor : float
         Viscous limit dt <= visc_factor * h^2 / max(nu + nu_t). Default 0.125.
     force_factor : float
@@ -440,7 +445,7 @@ class Numerics:
 
     kernel: str = "wendland_c2"
     h_over_dx: float = 1.5
-    cfl: float = 0.2
+    cfl: float = 0.25
     visc_factor: float = 0.125
     force_factor: float = 0.1
     dt_max: float = 0.01
