@@ -488,16 +488,17 @@ class Numerics:
         """Return a copy with ``changes`` applied (unknown names raise ``TypeError``)."""
         return dataclasses.replace(self, **changes)
 
-    def as_attrs(self, prefix: str = "numerics_", free_surface: bool = True) -> dict:
+    def as_attrs(self, prefix: str = "numerics_", free_surface: bool = True,
+                 fluids: int = 2) -> dict:
         """The resolved parameters as flat NetCDF global attributes -- only those that act:
         a setting with no effect in this configuration is left out rather than claimed."""
-        off = self.inactive(free_surface)
+        off = self.inactive(free_surface, fluids)
         return {prefix + f.name: getattr(self, f.name) for f in fields(self)
                 if f.name not in off}
 
-    def inactive(self, free_surface: bool = True) -> set:
+    def inactive(self, free_surface: bool = True, fluids: int = 2) -> set:
         """Names of the settings that have no effect under the others (and, with
-        ``free_surface`` False, in a closed box)."""
+        ``free_surface`` False, in a closed box; with one of ``fluids``, at interfaces)."""
         off = set() if free_surface else {"surface_gradient", "free_surface_pressure",
                                           "pressure_floor", "free_surface_threshold",
                                           "free_surface_detection", "wall_surface"}
@@ -505,7 +506,7 @@ class Numerics:
             off.add("free_surface_threshold")
         if self.free_surface_pressure == "extrapolated":
             off.add("surface_gradient")
-        if self.pressure_gradient == "difference":
+        if self.pressure_gradient == "difference" or fluids < 2:
             off.add("interface_pressure")
         if self.ppe_source != "density":
             off.add("compression_only")

@@ -102,7 +102,7 @@ def run_attrs(model: Model) -> dict:
         "n_wall_particles": model.particles.nwall,
         "n_dummy_particles": model.particles.ndummy,
     }
-    attrs.update(model.numerics.as_attrs(free_surface=sc.free_surface))
+    attrs.update(model.numerics.as_attrs(free_surface=sc.free_surface, fluids=len(sc.fluids)))
     return attrs
 
 

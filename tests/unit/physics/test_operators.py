@@ -66,3 +66,13 @@ def test_the_weighted_pair_forces_are_equal_and_opposite():
     m = rho * vol
     scale = np.sum(m * np.hypot(ax, ay))
     assert abs(np.sum(m * ax)) < 1e-12 * scale and abs(np.sum(m * ay)) < 1e-12 * scale
+
+
+def test_a_one_fluid_file_does_not_claim_the_interface_pressure():
+    from mfisph.defaults import Numerics
+
+    num = Numerics()
+    assert num.as_attrs(fluids=2)["numerics_interface_pressure"] == "weighted"
+    assert "numerics_interface_pressure" not in num.as_attrs(fluids=1)
+    assert "numerics_interface_pressure" not in \
+        num.replace(pressure_gradient="difference").as_attrs(fluids=2)
