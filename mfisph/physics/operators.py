@@ -252,6 +252,14 @@ def pressure_acceleration(offsets, nbr, rx, ry, dwr, vol, rho, p, nfluid, symmet
     return ax, ay
 
 
+@njit(cache=True, inline="always")
+def smallest_eigenvalue(mxx, mxy, myy):
+    """The smaller eigenvalue of the symmetric 2 x 2 matrix [[mxx, mxy], [mxy, myy]] (the
+    moment matrix M_a: 1 on a full support, about 0.5 on a free surface, 0 for a lone
+    particle)."""
+    return 0.5 * (mxx + myy) - np.sqrt(0.25 * (mxx - myy) ** 2 + mxy * mxy)
+
+
 @njit(cache=True, parallel=True)
 def renormalised_pressure_acceleration(offsets, nbr, rx, ry, dwr, vol, rho, p, selected,
                                        min_eigenvalue):
@@ -287,8 +295,7 @@ def renormalised_pressure_acceleration(offsets, nbr, rx, ry, dwr, vol, rho, p, s
             mxx -= f * rx[k] * rx[k]
             mxy -= f * rx[k] * ry[k]
             myy -= f * ry[k] * ry[k]
-        half = 0.5 * (mxx + myy)
-        lam = half - np.sqrt(0.25 * (mxx - myy) ** 2 + mxy * mxy)
+        lam = smallest_eigenvalue(mxx, mxy, myy)
         if lam < min_eigenvalue:
             continue
         det = mxx * myy - mxy * mxy
@@ -342,8 +349,7 @@ def corrected_velocity_divergence(offsets, nbr, rx, ry, dwr, vol, u, v, min_eige
             gxy += du * ry[k]
             gyx += dv * rx[k]
             gyy += dv * ry[k]
-        half = 0.5 * (mxx + myy)
-        lam = half - np.sqrt(0.25 * (mxx - myy) ** 2 + mxy * mxy)
+        lam = smallest_eigenvalue(mxx, mxy, myy)
         if lam < min_eigenvalue:
             out[a] = gxx + gyy
             continue

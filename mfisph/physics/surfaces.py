@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from mfisph.physics.operators import smallest_eigenvalue
+
 
 @njit(cache=True, parallel=True)
 def near_surface(offsets, nbr, surface):
@@ -70,8 +72,7 @@ def scan_region_surface(offsets, nbr, rx, ry, dwr, vol, nfluid, scan, lam_surfac
             lyy -= f * ry[k] * ry[k]
             cx += f * rx[k]
             cy += f * ry[k]
-        half = 0.5 * (lxx + lyy)
-        lam = half - np.sqrt(0.25 * (lxx - lyy) ** 2 + lxy * lxy)
+        lam = smallest_eigenvalue(lxx, lxy, lyy)
         lam_out[a] = lam
         if lam <= lam_surface:
             surface[a] = True
