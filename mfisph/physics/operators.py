@@ -81,6 +81,41 @@ def shepard_fluid_density(offsets, nbr, w, w0, rho0, is_fluid, fallback):
     return out
 
 
+@njit(cache=True, inline="always")
+def gradient_sums(offsets, nbr, rx, ry, dwr, vol, u, v, a):
+    """G_ij = sum_b V_b (u_b - u_a)_i (grad_a W_ab)_j at particle a, 1/s: (G_xx, G_xy, G_yx,
+    G_yy), the plain SPH velocity gradient."""
+    sxx = 0.0
+    sxy = 0.0
+    syx = 0.0
+    syy = 0.0
+    for k in range(offsets[a], offsets[a + 1]):
+        b = nbr[k]
+        f = vol[b] * dwr[k]
+        du = u[b] - u[a]
+        dv = v[b] - v[a]
+        sxx += f * du * rx[k]
+        sxy += f * du * ry[k]
+        syx += f * dv * rx[k]
+        syy += f * dv * ry[k]
+    return sxx, sxy, syx, syy
+
+
+@njit(cache=True, inline="always")
+def moment_matrix(offsets, nbr, rx, ry, dwr, vol, a):
+    """M_a = sum_b V_b (r_b - r_a) x grad_a W_ab at particle a (symmetric, as grad W lies along
+    r): (M_xx, M_xy, M_yy), the identity on a full support to the kernel's lattice sum."""
+    mxx = 0.0
+    mxy = 0.0
+    myy = 0.0
+    for k in range(offsets[a], offsets[a + 1]):
+        f = vol[nbr[k]] * dwr[k]
+        mxx -= f * rx[k] * rx[k]
+        mxy -= f * rx[k] * ry[k]
+        myy -= f * ry[k] * ry[k]
+    return mxx, mxy, myy
+
+
 @njit(cache=True, parallel=True)
 def velocity_gradient(offsets, nbr, rx, ry, dwr, vol, u, v, nfluid):
     """grad u_a = sum_b V_b (u_b - u_a) (x) grad_a W_ab for the first ``nfluid`` particles.
@@ -92,23 +127,8 @@ def velocity_gradient(offsets, nbr, rx, ry, dwr, vol, u, v, nfluid):
     dvdx = np.zeros(nfluid)
     dvdy = np.zeros(nfluid)
     for a in prange(nfluid):
-        sxx = 0.0
-        sxy = 0.0
-        syx = 0.0
-        syy = 0.0
-        for k in range(offsets[a], offsets[a + 1]):
-            b = nbr[k]
-            f = vol[b] * dwr[k]
-            du = u[b] - u[a]
-            dv = v[b] - v[a]
-            sxx += f * du * rx[k]
-            sxy += f * du * ry[k]
-            syx += f * dv * rx[k]
-            syy += f * dv * ry[k]
-        dudx[a] = sxx
-        dudy[a] = sxy
-        dvdx[a] = syx
-        dvdy[a] = syy
+        dudx[a], dudy[a], dvdx[a], dvdy[a] = gradient_sums(offsets, nbr, rx, ry, dwr, vol, u,
+                                                           v, a)
     return dudx, dudy, dvdx, dvdy
 
 
@@ -284,17 +304,12 @@ def renormalised_pressure_acceleration(offsets, nbr, rx, ry, dwr, vol, rho, p, s
             continue
         gx = 0.0
         gy = 0.0
-        mxx = 0.0
-        mxy = 0.0
-        myy = 0.0
         for k in range(offsets[a], offsets[a + 1]):
             f = vol[nbr[k]] * dwr[k]
             dp = p[nbr[k]] - p[a]
             gx += f * dp * rx[k]
             gy += f * dp * ry[k]
-            mxx -= f * rx[k] * rx[k]
-            mxy -= f * rx[k] * ry[k]
-            myy -= f * ry[k] * ry[k]
+        mxx, mxy, myy = moment_matrix(offsets, nbr, rx, ry, dwr, vol, a)
         lam = smallest_eigenvalue(mxx, mxy, myy)
         if lam < min_eigenvalue:
             continue
@@ -329,26 +344,8 @@ def corrected_velocity_divergence(offsets, nbr, rx, ry, dwr, vol, u, v, min_eige
     n = offsets.shape[0] - 1
     out = np.empty(n)
     for a in prange(n):
-        mxx = 0.0
-        mxy = 0.0
-        myy = 0.0
-        gxx = 0.0
-        gxy = 0.0
-        gyx = 0.0
-        gyy = 0.0
-        for k in range(offsets[a], offsets[a + 1]):
-            b = nbr[k]
-            f = vol[b] * dwr[k]
-            mxx -= f * rx[k] * rx[k]
-            mxy -= f * rx[k] * ry[k]
-            myy -= f * ry[k] * ry[k]
-            du = f * (u[b] - u[a])
-            dv = f * (v[b] - v[a])
-            # G_ij = sum_b V_b (u_b - u_a)_i (grad_a W_ab)_j
-            gxx += du * rx[k]
-            gxy += du * ry[k]
-            gyx += dv * rx[k]
-            gyy += dv * ry[k]
+        mxx, mxy, myy = moment_matrix(offsets, nbr, rx, ry, dwr, vol, a)
+        gxx, gxy, gyx, gyy = gradient_sums(offsets, nbr, rx, ry, dwr, vol, u, v, a)
         lam = smallest_eigenvalue(mxx, mxy, myy)
         if lam < min_eigenvalue:
             out[a] = gxx + gyy

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from mfisph.physics.operators import smallest_eigenvalue
+from mfisph.physics.operators import moment_matrix, smallest_eigenvalue
 
 
 @njit(cache=True, parallel=True)
@@ -60,16 +60,11 @@ def scan_region_surface(offsets, nbr, rx, ry, dwr, vol, nfluid, scan, lam_surfac
     surface = np.zeros(nfluid, dtype=np.bool_)
     lam_out = np.empty(nfluid)
     for a in prange(nfluid):
-        lxx = 0.0
-        lxy = 0.0
-        lyy = 0.0
+        lxx, lxy, lyy = moment_matrix(offsets, nbr, rx, ry, dwr, vol, a)
         cx = 0.0
         cy = 0.0
         for k in range(offsets[a], offsets[a + 1]):
             f = vol[nbr[k]] * dwr[k]
-            lxx -= f * rx[k] * rx[k]
-            lxy -= f * rx[k] * ry[k]
-            lyy -= f * ry[k] * ry[k]
             cx += f * rx[k]
             cy += f * ry[k]
         lam = smallest_eigenvalue(lxx, lxy, lyy)
