@@ -72,7 +72,16 @@ class Numerics:
         A particle is on the free surface (P = 0, paper 4.2) when its number density falls
         below this fraction of the full-support lattice value. Default 0.9: on the starting
         lattice it flags the top row only (fill 0.75 at h = 1.5 dx) and leaves the second
-        (0.98) in the PPE.
+        (0.98) in the PPE. 0.95 flags more of the particles just under a disordered surface
+        (the lock exchange at dx = 0.01 to 1.1 s: 98 flagged on average against 77) and
+        lets it run without a floor (``pressure_floor``), but with the floor it moves the
+        front only inside its spread: over the ``spread`` study's five output intervals
+        (``snakemake -j2 spread``, against the theory for each lattice's depth) medians -8.5
+        / -1.4 / -0.2 % at dx = 0.02 / 0.01 / 0.005 (ranges 1.9 / 2.2 / 4.1 points) against
+        -7.4 / -1.6 / 0.0 % (4.9 / 4.6 / 1.1) with 0.9, no energy gain in any; and it flags
+        more particles deep in the fluid (more than 4 dx below the top of their column, two
+        dx wide: 17 against 2 over that run's 24 frames, the deepest 14.2 against 5.7 dx
+        down).
     free_surface_detection : str
         How a fluid particle is found on the free surface. ``"fill"``: the
         ``free_surface_threshold`` test. ``"scan"``: Marrone et al. (2010): the smallest
@@ -403,9 +412,21 @@ class Numerics:
         1.1 s at dx = 0.02 / 0.01 and to 2.155 s at 0.005: ``"near_surface"`` -4.8 / -5.5 /
         -0.5 % against the two-layer theory, ``"everywhere"`` -4.3 / -5.1 / -0.9 %, energy
         gain 0 in all six; at dx = 0.005 deep negative rows in 194 of 1008 steps, left as
-        they are, against 236 of 1006 clamped (docs/results.md). ``"none"`` diverges: the
-        band next to the surface needs the floor (dx = 0.01 with ``mean``: +743 % of the
-        released PE by 1.1 s; density ratio 10 with ``weighted``: lost particles at 0.44 s).
+        they are, against 236 of 1006 clamped (docs/results.md). ``"none"``: a free surface
+        then holds tension, which water does not: a still-tank surface particle kicked upward
+        at 5 m/s (dx = 0.02) drags its neighbour 0.2 m above the water with it, where with
+        the floor none rises (``tests/unit/case/test_scene.py``); so the near-surface floor
+        is the free surface's no-tension condition. The lock exchange with ``"none"`` depends
+        on ``free_surface_threshold``: with 0.9 it gains +752 / +105 % of the released PE by
+        1.1 s at dx = 0.02 / 0.01 (particles just under the surface that the fill test leaves
+        unflagged, n*/n0 0.90-0.92, carry an n_int 6-8 % below n0, as the density pull acts
+        only beyond a support from the surface, and the source asks them for -500 to
+        -1200 Pa from t = 0.11 s on, over the lock, where the surface drops), with 0.93 /
+        0.95 / 0.97 none: -5.7 / -2.6 / -2.6 % at dx = 0.02 and -1.8 / -2.4 / -5.1 % at 0.01
+        against the two-layer theory, 0.95 at dx = 0.005 to 2.155 s +0.6 %, with no energy
+        gain in any; density ratio 10 (0.95) runs to 1 s with no gain. Holding n_int at n0
+        within a support of the surface instead (or only its expansion) does not save it:
+        a particle leaves the tank over the corner at 0.39-0.57 s.
         Inactive in a closed box, whose pressure is levelled to a minimum of 0 (nothing is
         ever negative).
     wall_guard : bool
@@ -427,12 +448,21 @@ class Numerics:
         their spread, but at dx = 0.02 the current's run-up on the dry end wall fires the wall
         guard 106 times (1) (``docs/numerics.md``).
     shifting : float
-        Particle-shifting coefficient A of Lind et al. (2012), dr = -A h |u| dt grad C, with
-        the normal component removed at the free surface and at fluid-fluid interfaces;
-        0 switches it off (the paper has none). Default 0.0: on the lock exchange (no SPS,
-        0.3-1.0 s) A = 2 brings the head speed from -19.0 to -10.2 % of theory at dx = 0.02
-        (energy gain 2.0 -> 2.4 % of the released PE) but not at dx = 0.01 (-8.3 -> -10.1 %,
-        energy gain 2.8 -> 11.7 %).
+        Particle-shifting coefficient A of Lind et al. (2012), dr = -A h |u|_max dt grad C, with
+        the normal component removed at the free surface and at fluid-fluid interfaces, the
+        PPE source's density moved with the particles (n + dr . grad n); 0 switches it off (the
+        paper has none). Default 0.0. At the current defaults it creates no energy but slows
+        the front and does not quiet still water enough: lock exchange with SPS to 1.1 s at
+        dx = 0.02 / 0.01, A = 1 -7.3 / -6.6 %, A = 2 -6.4 / -6.3 % against the two-layer
+        theory (off: -4.8 / -5.5 %, all with no energy gain), A = 5 diverges at dx = 0.01
+        (t = 0.37 s); the still tank at dx = 0.01 to 5 s keeps a median speed of 0.0076 /
+        0.0079 / 0.0087 m/s below three rows of the surface at the end with A = 2 / 5 / 10
+        (off: 0.0114), its peak over the run 0.130 / 0.132 / 0.184 m/s (off: 0.122). With
+        ``pressure_gradient = volume_symmetric`` A = 5 brings that median to 0.0049 m/s,
+        but the front runs -12.2 % at dx = 0.02 and dx = 0.01 diverges at 0.23 s
+        (``mfisph run config/scenes/lock_exchange.yaml --dx D --turbulence on --t-end 1.1
+        --set shifting=A``; ``mfisph run config/scenes/still_tank.yaml --dx 0.01 --t-end 5
+        --set shifting=A``).
     c_i : float
         Yoshizawa constant for the SPS turbulent kinetic energy K = C_I dx^2 |S|^2 in eq 14
         (SPHysics value, the code the paper cites). Default 0.0066.

@@ -81,6 +81,31 @@ def test_the_clamps_act_where_they_say():
     assert np.all(q[near] >= 0.0) and np.array_equal(q[~near], p[~near])
 
 
+@pytest.mark.parametrize("floor", [
+    "near_surface",
+    pytest.param("none", marks=pytest.mark.xfail(strict=True, reason=(
+        "without the floor the surface holds tension: the neighbour rises 0.2 m with it"))),
+])
+def test_a_free_surface_holds_no_tension(floor):
+    """Water does not pull on a particle that leaves its surface (exact answer: the particle
+    flies alone, the rest stays in the water). A still-tank surface particle is kicked upward
+    at 5 m/s; over the next 60 steps (0.33 s) no other particle may rise a spacing above the
+    water line. With the near-surface floor the highest other particle stays at 0.196 m (the
+    water line is 0.2 m); with ``pressure_floor = none`` the suction behind the departing
+    particle drags its neighbour up to 0.40 m."""
+    m = model("still_tank", dx=0.02, pressure_floor=floor)
+    ps = m.particles
+    nf = ps.nfluid
+    top = int(np.argmax(ps.y[:nf]))
+    ps.v[top] = 5.0
+    others = np.arange(nf) != top
+    highest = 0.0
+    for _ in range(60):
+        m.step(m.time_step(1.0)[0])
+        highest = max(highest, float(ps.y[:nf][others].max()))
+    assert highest < 0.2 + 0.02, f"a neighbour rose to {highest:.3f} m"
+
+
 def test_the_floor_counts_the_deep_particles_it_clamps():
     """Only ``everywhere`` clamps a deep row, and it counts each one (the PPE's rows only:
     a dummy's pressure is its wall parent's); every floor counts the deep rows whose solved
