@@ -78,7 +78,9 @@ projection:
   still: [still_tank, stratified_rest]
   t_end: {still_tank: 5.0, stratified_rest: 5.0, lock_exchange: 2.155}
 # `snakemake -j2 surface`: P = 0 on the free surface against the surface rows extrapolated to the
-# water line (numerics `free_surface_pressure`), the same study and keys as `projection:`
+# water line (numerics `free_surface_pressure`), the same study and keys as `projection:`, plus
+# `numerics:`, overrides for every run of the study: both surfaces at the body-force step the
+# Dirichlet rows survive (with the default force_factor, 0.15, they diverge within 0.5 s)
 surface:
   scenes:
     still_tank: [0.02, 0.01]
@@ -86,6 +88,7 @@ surface:
     lock_exchange: [0.02, 0.01, 0.005]
   still: [still_tank, stratified_rest]
   t_end: {still_tank: 5.0, stratified_rest: 5.0, lock_exchange: 2.155}
+  numerics: {force_factor: 0.1}
 # `snakemake -j2 gallery`: standard scenes against published data (mfisph/studies/gallery.py),
 # scene -> the resolutions to run it at
 gallery:

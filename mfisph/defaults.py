@@ -43,7 +43,11 @@ class Numerics:
     cfl : float
         Advective time-step factor: dt <= cfl * h / max|u|, the maximum over the fluid
         particles that had a fluid neighbour at the last step (a ballistic spray particle
-        does not set the step). Default 0.25. At dx = 0.02 and 0.01 the body-force limit
+        does not set the step). Default 0.25. With the extrapolated surface rows and
+        ``force_factor`` 0.15 (the defaults) 0.3 runs the dx = 0.005 lock exchange to 2.155 s
+        in 690 steps at +1.1 % against the two-layer theory, no energy gain (0.25: 796 steps,
+        +0.7 %); not yet run through the sweeps. The rest was measured with the Dirichlet
+        surface rows and ``force_factor`` 0.1. At dx = 0.02 and 0.01 the body-force limit
         sets the step of the lock exchange from cfl ~0.14 and ~0.18 on, so there 0.2 and 0.25
         are one run (-4.8 and -5.5 % against the two-layer theory to 2.155 s, no energy
         gain); at dx = 0.005 0.25 runs it in 851 steps instead of 1008 with 0.2, +0.1 against
@@ -61,9 +65,22 @@ class Numerics:
     visc_factor : float
         Viscous limit dt <= visc_factor * h^2 / max(nu + nu_t). Default 0.125.
     force_factor : float
-        Body-force limit dt <= force_factor * sqrt(h / |g|). Default 0.1, which keeps the
-        step of h = 1.5 dx where 0.125 put it at h = 1.3 dx (0.25 let a still tank at
-        dx = 0.01 go unstable).
+        Body-force limit dt <= force_factor * sqrt(h / |g|). Default 0.15, which the
+        extrapolated surface rows (``free_surface_pressure``) allow: what set this limit was
+        the free surface's top row, which with P = 0 at its own centres feels about half the
+        pressure force that holds it up and falls into the second row; with a longer step it
+        lands harder (the lock exchange at dx = 0.02 with the Dirichlet rows and 0.125: a
+        top-row particle over the light fluid reached 1.04-1.06 n0 and 23 kPa at step 10 and
+        the corner particle beside it left the tank at 5.8 m/s; with 0.15 every Dirichlet run
+        of ``snakemake -j2 surface`` but the dx = 0.005 lock exchange diverges within 0.5 s).
+        With the extrapolated rows the lock exchange with SPS to 2.155 s runs with no energy
+        gain at 0.125 / 0.15 / 0.2: -6.6 / -4.5 / -8.2 % at dx = 0.02 and -4.5 / -4.5 / -3.3 %
+        at 0.01 against the two-layer theory, in 345 / 302 / 222 and 476 / 403 / 375 steps
+        (0.1: 431 and 562), the wall guard 4 / 10 / 18 and 12 / 25 / 38 times; 0.15 at
+        dx = 0.005 +0.7 % in 796 steps (0.1: 851, cfl sets most of its steps). With 0.15 the
+        whole set of sweeps (``snakemake -j2 all stress validate gallery spread budget``)
+        took 6 min 51 s against ~10 min with 0.1 and the Dirichlet rows, every stress run
+        stable (``docs/results.md``).
     dt_max : float
         Hard cap on the step, s. Default 0.01.
     dt_min : float
@@ -262,22 +279,24 @@ class Numerics:
         does not act); a surface particle with a thin support (spray, a jet) keeps P = 0
         (:class:`~mfisph.physics.terms.ExtrapolatedSurface`). A hydrostatic pressure meets those
         rows on the starting lattice and holds the top row up with g (the Dirichlet rows with
-        the bulk form: about half). Default ``"dirichlet"``. Measured with ``"extrapolated"``
-        against it (``docs/results.md``, the other defaults, SPS where the scene has it): still
-        water and two layers at rest keep half the peak speed (still tank at dx = 0.01 to 5 s:
-        0.065 against 0.126 m/s), the standing wave loses 2.7 instead of 4.3 % per half period
-        at dx = 0.02, deep clamps are 3-9x rarer; the lock exchange's front is as close at
-        dx = 0.01 and 0.005 (-4.2 / +1.2 % against -4.5 / -0.8 %) but slower at dx = 0.02
-        (median -8.6 against -5.8 % over five output intervals), the energy gain at dx = 0.005
-        is 0.60 against 0.29 %, and the wall guard fires more (ramp 955 against 693). Not the
-        default: the coarse front, that energy and the wall guard get worse. With the
-        weighted pair pressure and the near-surface floor (``snakemake -j2 surface``, the
-        latest): still tank at dx = 0.02 / 0.01 and two layers at rest at 0.01, to 5 s, peak
-        0.065 / 0.070 / 0.067 against 0.175 / 0.122 / 0.131 m/s, median at the end 0.012 /
-        0.012 / 0.012 against 0.021 / 0.013 / 0.014 m/s; the lock exchange to 2.155 s -8.9 /
-        -5.6 / +0.3 % against -6.5 / -5.5 / -0.4 % of the theory for each lattice's depth at
-        dx = 0.02 / 0.01 / 0.005, no energy gain in either, the wall guard 7 / 13 / 20 against
-        4 / 5 / 9 times. Closed boxes and the exact projection are unaffected.
+        the bulk form: about half). Default ``"extrapolated"``, with ``force_factor`` 0.15,
+        which the Dirichlet rows do not survive. Against the Dirichlet rows at 0.1 (the
+        earlier defaults; all from the two full sets of sweeps, ``snakemake -j2 all stress
+        validate gallery spread budget`` and ``snakemake -j2 surface``, ``docs/results.md``):
+        still tank to 5 s at dx = 0.02 / 0.01 and two layers at rest at 0.01, peak speed 0.078
+        / 0.053 / 0.063 against 0.175 / 0.122 / 0.131 m/s, median at the end 0.015 / 0.011 /
+        0.011 m/s; the pipeline's lock exchange to 2.155 s -4.5 / -4.5 / +0.7 % against -4.8 /
+        -5.5 / +0.1 % of 0.446 m/s at dx = 0.02 / 0.01 / 0.005, in 302 / 403 / 796 steps
+        against 431 / 562 / 851, no energy gain in either, deep negative rows in 0 / 1 / 7
+        steps against 14 / 31 / 98, the wall guard 10 / 25 / 27 against 4 / 4 / 6 times; the
+        spread's medians -8.7 / -2.9 / +0.4 % against -7.4 / -1.6 / 0.0 % of the theory for
+        each lattice's depth; all 18 stress runs stable (17); dam break surge at T = 3.345
+        -10.7 / -4.1 / +0.5 % against -11.9 / -5.6 / -1.7 %, the wall guard 36 / 76 / 372
+        against 34 / 64 / 285; standing-wave damping 2.7 / 3.8 % per half period at dx = 0.02
+        / 0.01 against 4.8 / 2.9 %; the internal seiche 15.0 / 9.3 % against 16.7 / 8.6 %, its
+        period +1.9 / +1.0 % against +0.9 / +0.7 %; the ramp at dx = 0.01 in 613 steps
+        against 884, its intrusion 0.273 against 0.274 m/s, the wall guard 365 against 376
+        times. Closed boxes and the exact projection are unaffected.
     position_update : str
         ``"central"``: r(t+dt) = r + (u + u(t+dt))/2 dt, the paper's eq 9; ``"projected"``:
         r(t+dt) = r + u(t+dt) dt, the positions whose density the PPE corrected.
@@ -477,7 +496,7 @@ class Numerics:
     h_over_dx: float = 1.5
     cfl: float = 0.25
     visc_factor: float = 0.125
-    force_factor: float = 0.1
+    force_factor: float = 0.15
     dt_max: float = 0.01
     dt_min: float = 1e-7
     free_surface_threshold: float = 0.9
@@ -496,7 +515,7 @@ class Numerics:
     pressure_gradient: str = "local_symmetric"
     interface_pressure: str = "weighted"
     surface_gradient: str = "bulk"
-    free_surface_pressure: str = "dirichlet"
+    free_surface_pressure: str = "extrapolated"
     density_reinit: float = 0.02
     density_reinit_target: str = "moved"
     density_timescale: str = "body_force"

@@ -21,7 +21,11 @@ on a sequence of captured PPE systems against the routes issue 10 asks about:
     the production solver started from 2 p(n-1) - p(n-2) instead of p(n-1).
 
 Every route is judged on the true relative residual ||b - A p|| / ||b|| <= ``rtol``; the
-captured systems are the run's, so the iteration counts are the run's too.
+captured systems are the run's, so the iteration counts are the run's too. The symmetric
+form is defined with P = 0 held on the free surface (identity rows), so the bench captures
+its systems with ``free_surface_pressure = dirichlet`` and the ``force_factor`` those rows
+need, 0.1 (:data:`DIRICHLET`); the extrapolated surface rows (the default) change ~1 % of
+the rows.
 """
 
 from __future__ import annotations
@@ -37,16 +41,24 @@ from mfisph.defaults import Numerics
 from mfisph.io.tables import write_rows
 
 
-def capture(scene_path, dx, t_capture, n_systems, turbulence="on"):
-    """Run the scene to ``t_capture`` (s) and record ``n_systems`` PPE systems from the next
-    scheduled hierarchy rebuild on:
+DIRICHLET = {"free_surface_pressure": "dirichlet", "force_factor": 0.1}
+"""The numerics the bench captures its systems with: the symmetric form needs P = 0 rows."""
+
+
+def capture(scene_path, dx, t_capture, n_systems, turbulence="on", numerics=None):
+    """Run the scene (with the ``numerics`` overrides, a dict) to ``t_capture`` (s) and record
+    ``n_systems`` PPE systems from the next scheduled hierarchy rebuild on:
     a list of dicts with the CSR system as assembled, the solver's warm start and what the
     symmetric form needs (neighbour list, pair coefficients, densities, Dirichlet flags,
     source). Returns (systems, model)."""
     from mfisph.case.scene import load_scene
     from mfisph.simulation.model import Model
 
+    import dataclasses
+
     scene = load_scene(scene_path).with_run_options(dx=dx, turbulence=turbulence)
+    if numerics:
+        scene = dataclasses.replace(scene, numerics=scene.numerics.replace(**numerics))
     model = Model.from_scene(scene)
     systems = []
     t = [0.0]
@@ -64,7 +76,9 @@ def capture(scene_path, dx, t_capture, n_systems, turbulence="on"):
                                 "offsets": nb[0].copy(), "nbr": nb[1].copy(),
                                 "dwr": geom[3].copy(), "rho": ps.rho.copy(),
                                 "surface": surface.copy(), "source": source.copy(),
-                                "row_of": model.ppe.row_of.copy()})
+                                "row_of": model.ppe.row_of.copy(),
+                                "dirichlet_surface": model.numerics.free_surface_pressure
+                                == "dirichlet"})
         return system
 
     model.ppe.assemble = recording
@@ -88,7 +102,11 @@ def symmetric_system(rec, ps, row_of):
     and Q the map from the PPE's unknowns (fluid and wall particles) to particles (a dummy
     takes its wall parent's row). Rows of Dirichlet particles become identity rows with
     their columns dropped, as in :func:`mfisph.ppe.pressure.assemble`. Symmetric to
-    round-off; the same P = 0 rows and the same fluid rows (times V) as today's matrix."""
+    round-off; the same P = 0 rows and the same fluid rows (times V) as today's matrix.
+    Defined with P = 0 on the free surface only (``free_surface_pressure = dirichlet``)."""
+    if not rec.get("dirichlet_surface", True):
+        raise ValueError("the symmetric PPE form needs P = 0 surface rows: capture the systems "
+                         "with free_surface_pressure = dirichlet (ppe_routes.DIRICHLET)")
     offsets, nbr, dwr, rho = rec["offsets"], rec["nbr"], rec["dwr"], rec["rho"]
     n = ps.n
     a = np.repeat(np.arange(n), np.diff(offsets))
@@ -354,7 +372,7 @@ def ppe_routes(scene_path, out_csv, dx=0.005, t_capture=0.5, n_systems=20, repea
     # one BLAS thread, as a run has: idle OpenBLAS threads spinning beside Numba's doubled
     # the cost of every route on 2 cores
     with threadpool_limits(limits=1, user_api="blas"):
-        systems, model = capture(scene_path, dx, t_capture, n_systems)
+        systems, model = capture(scene_path, dx, t_capture, n_systems, numerics=DIRICHLET)
         plain = [csr(r["csr"]) for r in systems]
         sym = [symmetric_system(r, model.particles, r["row_of"]) for r in systems]
         x_first = systems[0]["guess"]

@@ -2,8 +2,9 @@
 # the study's config block at each resolution once per value, everything else at the defaults:
 # `snakemake -j2 projection` (the compact PPE against the exact projection, config
 # `projection:`) and `snakemake -j2 surface` (P = 0 on the free surface against the extrapolated
-# surface rows, config `surface:`). A run that diverges is a result: `--allow-divergence`
-# records it and the table says where it stopped.
+# surface rows, config `surface:`); a block's `numerics:` applies to every run of its study. A
+# run that diverges is a result: `--allow-divergence` records it and the table says where it
+# stopped.
 
 
 for _study, (_setting, _block, _cases) in COMPARISONS.items():
@@ -26,11 +27,14 @@ for _study, (_setting, _block, _cases) in COMPARISONS.items():
             t_end=lambda w, cases=_cases, block=_block: (
                 f"--t-end {block['t_end'][cases[w.case][0]]}"
                 if cases[w.case][0] in block.get("t_end", {}) else ""),
+            numerics=" ".join(f"--set {k}={str(v).lower() if isinstance(v, bool) else v}"
+                              for k, v in _block.get("numerics", {}).items()),
             out=lambda w, study=_study: f"{RES}/{study}/{w.case}.nc",
         threads: 1
         shell:
             "NUMBA_NUM_THREADS={threads} mfisph run {input.scene} --dx {params.dx} "
-            "{params.t_end} --set {params.setting}={params.value} --out {params.out} "
+            "{params.t_end} {params.numerics} --set {params.setting}={params.value} "
+            "--out {params.out} "
             "--overwrite --no-resume --progress on --allow-divergence {output} 2> {log}"
 
     rule:

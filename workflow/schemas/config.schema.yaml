@@ -87,6 +87,10 @@ properties:
       t_end:
         type: object
         additionalProperties: {type: number, exclusiveMinimum: 0}
+      numerics:  # numerics overrides for every run of the study (`mfisph run --set K=V`)
+        type: object
+        additionalProperties: {type: [number, string, boolean]}
+        propertyNames: {pattern: "^[a-z0-9_]+$"}
   surface:  # the same shape as projection:
     $ref: "#/properties/projection"
   budget:

@@ -456,15 +456,20 @@ def test_free_slip_moves_the_eddy_viscosity_off_the_walls():
 
 
 def test_surface_gradient_resolves_from_the_scene():
-    assert not model().projection.gradient.renormalise_surface
-    assert model(surface_gradient="renormalised").projection.gradient.renormalise_surface
-    closed = model("lock_exchange_lid", surface_gradient="renormalised")
+    # it acts with the Dirichlet surface rows only (the extrapolated rows, the default, have a
+    # gradient of their own)
+    dirichlet = {"free_surface_pressure": "dirichlet"}
+    assert not model(**dirichlet).projection.gradient.renormalise_surface
+    assert model(surface_gradient="renormalised",
+                 **dirichlet).projection.gradient.renormalise_surface
+    closed = model("lock_exchange_lid", surface_gradient="renormalised", **dirichlet)
     assert not closed.scene.free_surface
     assert not closed.projection.gradient.renormalise_surface
     num = closed.numerics
     assert "numerics_surface_gradient" not in num.as_attrs(free_surface=False)
     assert num.as_attrs()["numerics_surface_gradient"] == "renormalised"
-    assert model().numerics.as_attrs()["numerics_surface_gradient"] == "bulk"
+    assert model(**dirichlet).numerics.as_attrs()["numerics_surface_gradient"] == "bulk"
+    assert "numerics_surface_gradient" not in model().numerics.as_attrs()
 
 
 def test_the_renormalised_surface_gradient_is_exact_for_a_linear_pressure():
@@ -472,8 +477,9 @@ def test_the_renormalised_surface_gradient_is_exact_for_a_linear_pressure():
     # free-surface particles get -grad P / rho exactly; the plain forms give them about half of
     # the vertical gradient (their support is cut by the surface); the rest is the bulk form
     rho, g, cx = 1000.0, 9.81, 40.0
-    m = model("still_tank", dx=0.02, surface_gradient="renormalised")
-    bulk = model("still_tank", dx=0.02)
+    m = model("still_tank", dx=0.02, surface_gradient="renormalised",
+              free_surface_pressure="dirichlet")
+    bulk = model("still_tank", dx=0.02, free_surface_pressure="dirichlet")
     ps = m.particles
     nf = ps.nfluid
     nb, geom = m.locate("neighbours")
@@ -525,7 +531,7 @@ def test_extrapolated_surface_rows_hold_the_hydrostatic_lattice():
 
     rho, g, H = 1000.0, 9.81, 0.2
     m, ps, nb, geom, surface = _still_lattice(free_surface_pressure="extrapolated")
-    d = model("still_tank", dx=0.02)
+    d = model("still_tank", dx=0.02, free_surface_pressure="dirichlet")
     assert isinstance(m.ppe.surface_rows, T.ExtrapolatedSurface)
     assert isinstance(d.ppe.surface_rows, T.DirichletSurface)
     src = np.zeros(ps.n)
@@ -599,7 +605,8 @@ def test_free_surface_pressure_resolves_from_the_scene():
     closed = model("lock_exchange_lid", free_surface_pressure="extrapolated")
     assert isinstance(closed.ppe.surface_rows, T.DirichletSurface)
     assert "numerics_free_surface_pressure" not in closed.numerics.as_attrs(free_surface=False)
-    assert model().numerics.as_attrs()["numerics_free_surface_pressure"] == "dirichlet"
+    assert model().numerics.as_attrs()["numerics_free_surface_pressure"] == "extrapolated"
+    assert isinstance(model().ppe.surface_rows, T.ExtrapolatedSurface)  # the default
     assert not model(free_surface_pressure="extrapolated",
                      surface_gradient="renormalised").projection.gradient.renormalise_surface
 

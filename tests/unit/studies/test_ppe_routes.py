@@ -10,7 +10,8 @@ from mfisph.studies import ppe_routes as pr
 
 
 def _captured(n=3):
-    return pr.capture(SCENES / "lock_exchange.yaml", 0.04, 0.05, n, turbulence="off")
+    return pr.capture(SCENES / "lock_exchange.yaml", 0.04, 0.05, n, turbulence="off",
+                      numerics=pr.DIRICHLET)
 
 
 def test_symmetric_form_is_symmetric_and_keeps_the_fluid_rows():
@@ -96,3 +97,13 @@ def test_amg_settings_all_converge_and_filtering_narrows_the_coarse_levels():
         assert r["fine_products_per_solve"] >= 8 * r["iterations_per_solve"]
     assert (rows["production (filtered)"]["operator_complexity"]
             <= rows["full prolongation smoothing"]["operator_complexity"])
+
+
+def test_symmetric_form_refuses_extrapolated_surface_rows():
+    """The Galerkin form keeps P = 0 identity rows; systems with the extrapolated surface rows
+    (the default) have none, so it says so instead of returning another discretisation."""
+    import pytest
+
+    systems, model = pr.capture(SCENES / "lock_exchange.yaml", 0.04, 0.05, 1, turbulence="off")
+    with pytest.raises(ValueError, match="free_surface_pressure = dirichlet"):
+        pr.symmetric_system(systems[0], model.particles, systems[0]["row_of"])
