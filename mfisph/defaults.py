@@ -89,7 +89,8 @@ class Numerics:
         A particle is on the free surface (P = 0, paper 4.2) when its number density falls
         below this fraction of the full-support lattice value. Default 0.9: on the starting
         lattice it flags the top row only (fill 0.75 at h = 1.5 dx) and leaves the second
-        (0.98) in the PPE. 0.95 flags more of the particles just under a disordered surface
+        (0.98) in the PPE. Measured with the Dirichlet surface rows and ``force_factor`` 0.1:
+        0.95 flags more of the particles just under a disordered surface
         (the lock exchange at dx = 0.01 to 1.1 s: 98 flagged on average against 77) and
         lets it run without a floor (``pressure_floor``), but with the floor it moves the
         front only inside its spread: over the ``spread`` study's five output intervals
@@ -433,19 +434,23 @@ class Numerics:
         gain 0 in all six; at dx = 0.005 deep negative rows in 194 of 1008 steps, left as
         they are, against 236 of 1006 clamped (docs/results.md). ``"none"``: a free surface
         then holds tension, which water does not: a still-tank surface particle kicked upward
-        at 5 m/s (dx = 0.02) drags its neighbour 0.2 m above the water with it, where with
-        the floor none rises (``tests/unit/case/test_scene.py``); so the near-surface floor
-        is the free surface's no-tension condition. The lock exchange with ``"none"`` depends
-        on ``free_surface_threshold``: with 0.9 it gains +752 / +105 % of the released PE by
-        1.1 s at dx = 0.02 / 0.01 (particles just under the surface that the fill test leaves
-        unflagged, n*/n0 0.90-0.92, carry an n_int 6-8 % below n0, as the density pull acts
-        only beyond a support from the surface, and the source asks them for -500 to
-        -1200 Pa from t = 0.11 s on, over the lock, where the surface drops), with 0.93 /
-        0.95 / 0.97 none: -5.7 / -2.6 / -2.6 % at dx = 0.02 and -1.8 / -2.4 / -5.1 % at 0.01
-        against the two-layer theory, 0.95 at dx = 0.005 to 2.155 s +0.6 %, with no energy
-        gain in any; density ratio 10 (0.95) runs to 1 s with no gain. Holding n_int at n0
-        within a support of the surface instead (or only its expansion) does not save it:
-        a particle leaves the tank over the corner at 0.39-0.57 s.
+        at 5 m/s (dx = 0.02) lifts its neighbour 2.4 cm above the water line with it (with the
+        Dirichlet surface rows 0.2 m), where with the floor none rises
+        (``tests/unit/physics/test_terms.py``); so the near-surface floor is the free
+        surface's no-tension condition. With the extrapolated surface rows (the default) the
+        lock exchange runs without it (SPS, to 1.1 s at dx = 0.02 / 0.01, to 2.155 s at 0.005:
+        -3.9 / -5.2 / -0.1 % against the two-layer theory, no energy gain), but density ratio
+        10 (dx = 0.01) loses particles at 0.55 s, where with the floor it runs to 1 s (617
+        steps, no energy gain, no deep clamp, 98 guard events). With the Dirichlet rows the
+        lock exchange needed it too, through ``free_surface_threshold``: with 0.9 it gained
+        +752 / +105 % of the released PE by 1.1 s at dx = 0.02 / 0.01 (particles just under the
+        surface that the fill test leaves unflagged, n*/n0 0.90-0.92, carry an n_int 6-8 %
+        below n0, as the density pull acts only beyond a support from the surface, and the
+        source asks them for -500 to -1200 Pa from t = 0.11 s on, over the lock, where the
+        surface drops), with 0.93 / 0.95 / 0.97 none: -5.7 / -2.6 / -2.6 % at dx = 0.02 and
+        -1.8 / -2.4 / -5.1 % at 0.01, 0.95 at dx = 0.005 to 2.155 s +0.6 %, with no energy
+        gain in any. Holding n_int at n0 within a support of the surface instead (or only its
+        expansion) did not save it: a particle left the tank over the corner at 0.39-0.57 s.
         Inactive in a closed box, whose pressure is levelled to a minimum of 0 (nothing is
         ever negative).
     wall_guard : bool
@@ -470,7 +475,8 @@ class Numerics:
         Particle-shifting coefficient A of Lind et al. (2012), dr = -A h |u|_max dt grad C, with
         the normal component removed at the free surface and at fluid-fluid interfaces, the
         PPE source's density moved with the particles (n + dr . grad n); 0 switches it off (the
-        paper has none). Default 0.0. At the current defaults it creates no energy but slows
+        paper has none). Default 0.0. With the weighted pair pressure, the near-surface floor
+        and the Dirichlet surface rows (``force_factor`` 0.1) it creates no energy but slows
         the front and does not quiet still water enough: lock exchange with SPS to 1.1 s at
         dx = 0.02 / 0.01, A = 1 -7.3 / -6.6 %, A = 2 -6.4 / -6.3 % against the two-layer
         theory (off: -4.8 / -5.5 %, all with no energy gain), A = 5 diverges at dx = 0.01

@@ -84,15 +84,16 @@ def test_the_clamps_act_where_they_say():
 @pytest.mark.parametrize("floor", [
     "near_surface",
     pytest.param("none", marks=pytest.mark.xfail(strict=True, reason=(
-        "without the floor the surface holds tension: the neighbour rises 0.2 m with it"))),
+        "without the floor the surface holds tension: a neighbour follows the particle out"))),
 ])
 def test_a_free_surface_holds_no_tension(floor):
     """Water does not pull on a particle that leaves its surface (exact answer: the particle
     flies alone, the rest stays in the water). A still-tank surface particle is kicked upward
-    at 5 m/s; over the next 60 steps (0.33 s) no other particle may rise a spacing above the
-    water line. With the near-surface floor the highest other particle stays at 0.196 m (the
-    water line is 0.2 m); with ``pressure_floor = none`` the suction behind the departing
-    particle drags its neighbour up to 0.40 m."""
+    at 5 m/s; over the next 60 steps no other particle may rise more than half a spacing above
+    the water line (0.2 m, the lattice's top face; the top row's centres sit at 0.19 m). With
+    the near-surface floor the highest other particle reaches 0.200 m; with ``pressure_floor
+    = none`` the suction behind the departing particle lifts its neighbour to 0.224 m (with
+    the Dirichlet surface rows to 0.40 m)."""
     m = model("still_tank", dx=0.02, pressure_floor=floor)
     ps = m.particles
     nf = ps.nfluid
@@ -103,7 +104,7 @@ def test_a_free_surface_holds_no_tension(floor):
     for _ in range(60):
         m.step(m.time_step(1.0)[0])
         highest = max(highest, float(ps.y[:nf][others].max()))
-    assert highest < 0.2 + 0.02, f"a neighbour rose to {highest:.3f} m"
+    assert highest < 0.2 + 0.01, f"a neighbour rose to {highest:.3f} m"
 
 
 def test_the_floor_counts_the_deep_particles_it_clamps():
