@@ -46,7 +46,15 @@ class Numerics:
         does not set the step). Default 0.25. With the extrapolated surface rows and
         ``force_factor`` 0.15 (the defaults) 0.3 runs the dx = 0.005 lock exchange to 2.155 s
         in 690 steps at +1.1 % against the two-layer theory, no energy gain (0.25: 796 steps,
-        +0.7 %); not yet run through the sweeps. The rest was measured with the Dirichlet
+        +0.7 %). Through the whole set of sweeps (``snakemake -j2 all stress validate gallery
+        spread budget`` with the default changed, 7 min 14 s against 6 min 51 s) it keeps
+        every stress run stable and every run free of energy gain, and fires the wall guard
+        less (lock exchange 10 / 17 / 21 against 10 / 25 / 27 at dx = 0.02 / 0.01 / 0.005, the
+        ramp 215 against 365), but the dx = 0.01 front is slower (the pipeline's run -5.3
+        against -4.5 %, the spread's median -3.6 against -2.9 %, dx = 0.005 +0.8 against
+        +0.4 %) and so are the heavy releases under the lid (3000 kg/m3: -16.4 against -9.0 %
+        with the 0.25 m lock, -13.2 against -12.0 % with the 0.5 m one). So 0.25 stays. The
+        rest was measured with the Dirichlet
         surface rows and ``force_factor`` 0.1. At dx = 0.02 and 0.01 the body-force limit
         sets the step of the lock exchange from cfl ~0.14 and ~0.18 on, so there 0.2 and 0.25
         are one run (-4.8 and -5.5 % against the two-layer theory to 2.155 s, no energy
