@@ -416,7 +416,10 @@ class Numerics:
         (front -5.1 / -6.9 / -0.4 %). Through the pipeline it also halves the ramp's and the
         dam break's wall-guard events, but 10 of the 18 stress runs then fail the 1 % energy
         check and the three layers at rest are 12.1 / 5.0 % off hydrostatic at dx = 0.02 / 0.01
-        (2.9 / 0.9 %): not the default (docs/results.md). Inactive with the ``"density"``
+        (2.9 / 0.9 %): not the default (docs/results.md). With the extrapolated surface rows
+        and ``force_factor`` 0.15 (the lock exchange with SPS to 2.155 s): the wall guard 3 / 3
+        times at dx = 0.02 / 0.01 against 10 / 25, but an energy gain of 2.20 / 3.22 % of the
+        released PE against none, front -6.2 / -4.5 %. Inactive with the ``"density"``
         source.
     compression_only : bool
         Keep only the compressive part of the density error, max(n* - n0, 0), in the PPE
