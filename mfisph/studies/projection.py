@@ -83,6 +83,31 @@ def run_row(path, still_scenes=(), setting="projection") -> tuple[dict, tuple]:
     return row, series
 
 
+def _differs(value, default) -> bool:
+    try:
+        return float(value) != float(default)
+    except (TypeError, ValueError):
+        return str(value) != str(default)
+
+
+def common_overrides(files, setting) -> dict:
+    """The numerics (other than ``setting``) that every run in ``files`` sets away from the
+    defaults, from the files' attributes: what the study held fixed besides its setting (a
+    config block's ``numerics:``)."""
+    defaults = Numerics()
+    common = None
+    for f in files:
+        ds, _, _ = open_run(f)
+        mine = {k[len("numerics_"):]: v for k, v in ds.attrs.items()
+                if k.startswith("numerics_") and k[len("numerics_"):] != setting
+                and hasattr(defaults, k[len("numerics_"):])
+                and _differs(v, getattr(defaults, k[len("numerics_"):]))}
+        ds.close()
+        common = mine if common is None else {k: v for k, v in common.items()
+                                              if k in mine and not _differs(mine[k], v)}
+    return common or {}
+
+
 def summarise(files, out_csv, out_png, still_scenes=(), setting="projection"):
     """The table (one row per run, in scene / resolution / value order, the values in the order
     of :data:`mfisph.defaults.CHOICES`) and the plot; returns the rows."""
@@ -95,11 +120,11 @@ def summarise(files, out_csv, out_png, still_scenes=(), setting="projection"):
     scenes = list(dict.fromkeys(r["scene"] for r in rows))
     rows.sort(key=lambda r: (scenes.index(r["scene"]), -r["dx"], values.index(r[setting])))
     write_rows(rows, out_csv, first="run")
-    _plot(runs, rows, out_png, setting)
+    _plot(runs, rows, out_png, setting, common_overrides(files, setting))
     return rows
 
 
-def _plot(runs, rows, out, setting):
+def _plot(runs, rows, out, setting, overrides=None):
     import matplotlib
 
     matplotlib.use("Agg")
@@ -134,6 +159,9 @@ def _plot(runs, rows, out, setting):
     a_rel.set_ylabel("mechanical energy - start (% of the released PE)")
     a_rel.set_title("lock exchange: energy (it may only fall); front against two-layer theory",
                     fontsize=9)
+    if overrides:
+        fig.suptitle("every run also: " + ", ".join(f"{k} = {v}" for k, v in overrides.items()),
+                     fontsize=9)
     for ax in (a_still, a_rel):
         ax.grid(alpha=0.3)
         if ax.lines:

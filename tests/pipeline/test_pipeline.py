@@ -141,6 +141,12 @@ def test_comparison_tables_run_each_case_with_each_value(pipeline, study, settin
     assert sorted((r["scene"], float(r["dx"]), r[setting]) for r in rows) == sorted(
         (scene, 0.04, v) for scene in ("still_tank", "stratified_rest", "lock_exchange")
         for v in values)
+    from mfisph.studies.projection import common_overrides
+
+    # the config block's `numerics:` reaches every run of its study (surface: force_factor 0.1,
+    # the step the Dirichlet rows survive), and the study names it
+    held = {"surface": {"force_factor": 0.1}}.get(study, {})
+    assert common_overrides([r["run"] for r in rows], setting) == held
     for r in rows:
         with open_trajectory(r["run"]) as ds:
             assert ds.attrs[f"numerics_{setting}"] == r[setting]
