@@ -295,8 +295,9 @@ class Numerics:
         run at each default, ``docs/results.md``): still tank to 5 s at dx = 0.02 / 0.01 and
         two layers at rest at 0.01, peak speed 0.078 / 0.053 / 0.063 against 0.175 / 0.122 /
         0.131 m/s (the extrapolated rows at 0.1: 0.065 / 0.070 / 0.067), median at the end
-        0.015 / 0.011 / 0.011 against 0.021 / 0.013 / 0.014 m/s; the pipeline's lock exchange to 2.155 s -4.5 / -4.5 / +0.7 % against -4.8 /
-        -5.5 / +0.1 % of 0.446 m/s at dx = 0.02 / 0.01 / 0.005, in 302 / 403 / 796 steps
+        0.015 / 0.011 / 0.011 against 0.021 / 0.013 / 0.014 m/s; the pipeline's lock
+        exchange to 2.155 s -4.5 / -4.5 / +0.7 % against -4.8 / -5.5 / +0.1 % of 0.446 m/s at
+        dx = 0.02 / 0.01 / 0.005, in 302 / 403 / 796 steps
         against 431 / 562 / 851, no energy gain in either, deep negative rows in 0 / 1 / 7
         steps against 14 / 31 / 98, the wall guard 10 / 25 / 27 against 4 / 4 / 6 times; the
         spread's medians -8.7 / -2.9 / +0.4 % against -7.4 / -1.6 / 0.0 % of the theory for

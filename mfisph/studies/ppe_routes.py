@@ -40,7 +40,6 @@ from mfisph.case.particles import KIND_DUMMY
 from mfisph.defaults import Numerics
 from mfisph.io.tables import write_rows
 
-
 DIRICHLET = {"free_surface_pressure": "dirichlet", "force_factor": 0.1}
 """The numerics the bench captures its systems with: the symmetric form needs P = 0 rows."""
 
@@ -51,10 +50,10 @@ def capture(scene_path, dx, t_capture, n_systems, turbulence="on", numerics=None
     a list of dicts with the CSR system as assembled, the solver's warm start and what the
     symmetric form needs (neighbour list, pair coefficients, densities, Dirichlet flags,
     source). Returns (systems, model)."""
+    import dataclasses
+
     from mfisph.case.scene import load_scene
     from mfisph.simulation.model import Model
-
-    import dataclasses
 
     scene = load_scene(scene_path).with_run_options(dx=dx, turbulence=turbulence)
     if numerics:
