@@ -98,11 +98,11 @@ def common_overrides(files, setting) -> dict:
     common = None
     for f in files:
         ds, _, _ = open_run(f)
-        mine = {k[len("numerics_"):]: v for k, v in ds.attrs.items()
-                if k.startswith("numerics_") and k[len("numerics_"):] != setting
-                and hasattr(defaults, k[len("numerics_"):])
-                and _differs(v, getattr(defaults, k[len("numerics_"):]))}
+        named = {k.removeprefix("numerics_"): v for k, v in ds.attrs.items()
+                 if k.startswith("numerics_")}
         ds.close()
+        mine = {k: v for k, v in named.items() if k != setting and hasattr(defaults, k)
+                and _differs(v, getattr(defaults, k))}
         common = mine if common is None else {k: v for k, v in common.items()
                                               if k in mine and not _differs(mine[k], v)}
     return common or {}
