@@ -220,8 +220,14 @@ class Numerics:
         extrapolated from the fluid with its hydrostatic part (Adami et al. 2012) instead of
         being unknowns; no floor (:mod:`mfisph.ppe.projection`; ``pressure_gradient``,
         ``pressure_floor``, ``wall_density`` and the ``ppe_*`` solver settings do not act).
-        Default ``"compact"``. Measured with ``"exact"`` (``snakemake -j2 projection``, the
-        other defaults): still water holds far better but not yet well enough (dx = 0.02 to
+        Default ``"compact"``. With the extrapolated surface rows and ``force_factor`` 0.15
+        (the latest ``snakemake -j2 projection``): still tank to 5 s peak 0.0070 against 0.078
+        m/s at dx = 0.02, median at the end 0.0037 against 0.011 m/s at 0.01 (peak 0.075
+        against 0.053), the lock exchange -19.1 / -14.4 % against -6.2 / -4.4 % of the theory
+        for each lattice's depth at dx = 0.02 / 0.01, energy gain 0.19 / 0.02 %, the wall
+        guard 41 / 27 times (10 / 25). Measured with ``"exact"`` earlier (the Dirichlet rows,
+        ``force_factor`` 0.1, the other defaults of then): still water holds far better but
+        not yet well enough (dx = 0.02 to
         5 s: peak speed 0.0058 m/s, 0.0013 over the first second, against 0.206 with
         ``"compact"``; dx = 0.01: median 0.004 against 0.013 m/s at 5 s, peak 0.070 against
         0.139), the column does not settle (-0.014 against -0.44 mm at dx = 0.01), and the
