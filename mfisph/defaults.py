@@ -523,6 +523,7 @@ class Numerics:
     visc_factor: float = 0.125
     force_factor: float = 0.15
     dt_max: float = 0.01
+    step_landing: str = "even"
     dt_min: float = 1e-7
     free_surface_threshold: float = 0.9
     free_surface_detection: str = "fill"
@@ -610,6 +611,7 @@ CHOICES = {
     "divergence_form": ("plain", "corrected"),
     "density_reinit_target": ("predicted", "moved"),
     "density_timescale": ("step", "body_force"),
+    "step_landing": ("even", "last"),
     "position_update": ("central", "projected"),
     "projection": ("compact", "exact"),
     "pressure_gradient": ("local_symmetric", "volume_symmetric", "difference"),

@@ -129,6 +129,43 @@ def lattice_coefficient_sum(h_over_dx: float, dx: float, code: int) -> float:
                         -dx * dx * kernel_dw(r, h, code) / r)
 
 
+class EvenLanding:
+    """``step_landing = even``: the steps up to the next time a step must end on (an output,
+    a snapshot, the end) all have the same length, the interval divided into as many steps
+    as the limit allows, dt = t_left / ceil(t_left / dt_limit). Every step then takes the
+    same dt up to the limit's own change, so an output frame holds the state of an ordinary
+    step; shortening the last one or two steps (:class:`LastLanding`) doubles the density
+    term's share of the pressure in them (its 1/(dt max(dt, tau)), see ``density_timescale``)
+    and the frames written there record that step's pressure."""
+
+    rule = "each output interval divided into even steps"
+
+    @staticmethod
+    def step(dt: float, limit: str, t_left: float) -> tuple[float, str]:
+        """The step (s) and the name of the limit that set it, ``t_left`` (s) to the landing."""
+        if t_left < dt * (1 + 1e-9):
+            return t_left, "output"
+        return t_left / math.ceil(t_left / dt * (1 - 1e-9)), limit
+
+
+class LastLanding:
+    """``step_landing = last``: full steps, then the last one shortened to land (two even
+    steps where one full step and a sliver would remain)."""
+
+    rule = "full steps, the last one or two shortened to land on output times"
+
+    @staticmethod
+    def step(dt: float, limit: str, t_left: float) -> tuple[float, str]:
+        if t_left < dt * (1 + 1e-9):
+            return t_left, "output"
+        if t_left < 2 * dt:  # two even steps rather than one full and one sliver
+            return 0.5 * t_left, "output"
+        return dt, limit
+
+
+LANDINGS = {"even": EvenLanding, "last": LastLanding}
+
+
 @dataclass
 class Model:
     """Everything fixed for a run: particles, parameters and the terms of the step."""
@@ -152,6 +189,7 @@ class Model:
     steps_done: int = 0
     timers: dict = field(default_factory=lambda: dict.fromkeys(PHASES, 0.0))
     budget: object = field(default_factory=NoBudget)  # NoBudget | EnergyBudget
+    landing: object = field(default_factory=lambda: EvenLanding())  # EvenLanding | LastLanding
 
     @classmethod
     def from_scene(cls, scene) -> Model:
@@ -209,7 +247,8 @@ class Model:
                         if len(scene.fluids) > 1 else NoInterfaces()),
             losses=Losses(ps, scene.domain(), scene.lost_volume_limit,
                           [f.name for f in scene.fluids], dx),
-            walls=make_walls(num.wall_slip, scene, dx, ps))
+            walls=make_walls(num.wall_slip, scene, dx, ps),
+            landing=LANDINGS[num.step_landing]())
 
     @property
     def solver(self):
@@ -364,12 +403,7 @@ class Model:
         if force is not None:
             limits["force"] = force
         name = min(limits, key=limits.get)
-        dt = limits[name]
-        if t_left < dt * (1 + 1e-9):
-            return t_left, "output"
-        if t_left < 2 * dt:  # two even steps rather than one full and one sliver
-            return 0.5 * t_left, "output"
-        return dt, name
+        return self.landing.step(limits[name], name, t_left)
 
     def check(self, t: float, step: int) -> list:
         """Stop with :class:`Divergence` on NaN or runaway particles, or once a fluid has

@@ -89,7 +89,7 @@ def run_attrs(model: Model) -> dict:
         "fluid_densities": [f.density for f in sc.fluids],
         "fluid_viscosities": [f.viscosity for f in sc.fluids],
         "time_step_rule": "min(cfl h/|u|max, visc_factor h^2/(nu+nu_t)max, "
-                          "force_factor sqrt(h/|g|), dt_max), landing on output times",
+                          f"force_factor sqrt(h/|g|), dt_max), {model.landing.rule}",
         "n_wall_layers": int(model.particles.nwall and
                              (model.particles.ndummy // max(model.particles.nwall, 1)) + 1),
         "tank_xmin": model.bounds[0],

@@ -27,3 +27,30 @@ def test_a_ballistic_spray_particle_does_not_set_the_time_step():
     ps.u[0] = 5.0  # a particle inside the fluid: it sets the step
     dt2, lim2 = m.time_step(1.0)
     assert lim2 == "cfl" and dt2 < 0.5 * dt0
+
+
+def _steps_to(landing, limit, t_left):
+    """The steps ``landing`` takes over ``t_left`` (s) at a constant limit ``limit`` (s)."""
+    steps = []
+    while t_left > 1e-12:
+        dt, _ = landing.step(limit, "cfl", t_left)
+        steps.append(dt)
+        t_left -= dt
+    return np.array(steps)
+
+
+def test_even_landing_divides_the_interval_into_equal_steps():
+    """0.1 s at a 5.87 ms limit: 17.04 limits fit, so 18 equal steps of 5.56 ms, none over
+    the limit, ending on the landing time; the last-step rule instead takes 16 full steps and
+    two of 3.08 ms."""
+    from mfisph.simulation.model import EvenLanding, LastLanding
+
+    even = _steps_to(EvenLanding(), 5.87e-3, 0.1)
+    assert len(even) == 18
+    assert np.allclose(even, 0.1 / 18, rtol=1e-12, atol=0.0)
+    assert even.max() <= 5.87e-3 and abs(even.sum() - 0.1) < 1e-12
+    last = _steps_to(LastLanding(), 5.87e-3, 0.1)
+    assert len(last) == 18 and np.allclose(last[:16], 5.87e-3)
+    assert np.allclose(last[16:], 0.5 * (0.1 - 16 * 5.87e-3))
+    # an interval the limit divides exactly takes exactly that many steps
+    assert len(_steps_to(EvenLanding(), 0.01, 0.1)) == 10
