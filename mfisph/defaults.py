@@ -93,6 +93,28 @@ class Numerics:
         Hard cap on the step, s. Default 0.01.
     dt_min : float
         A step shorter than this means the run has collapsed: it stops with an error. 1e-7 s.
+    step_landing : str
+        How the steps meet the times a step must end on (outputs, snapshots, the end).
+        ``"even"`` (default): each interval is divided into equal steps, dt = t_left /
+        ceil(t_left / dt_limit), so the step changes only as the limit does
+        (:class:`~mfisph.simulation.model.EvenLanding`). ``"last"``: full steps, the last one
+        or two shortened to land. The density term of the source scales as 1/(dt max(dt, tau))
+        (``density_timescale``), so its share of the pressure doubles in a half step: in the
+        still tank at dx = 0.01 the pressure gradient below 0.75 H is 1.010 rho g in a full
+        step and 1.027 / 1.032 rho g in the two half steps before each output, which is
+        where ``"last"`` writes its frames, and the next six steps ring back. Measured on the
+        frames (mean |p - p_hydrostatic| below 0.75 H, last five frames, fraction of the bed
+        pressure; ``"even"`` against ``"last"``): still tank dx = 0.02 / 0.01 to 5 s 0.48 /
+        0.31 % against 1.98 / 2.03 %, two layers at rest (``stratified_rest``, dx = 0.01)
+        0.30 against 1.80 %, three layers at rest (the gallery, 2 s) 0.30 / 0.27 % against
+        1.85 / 1.03 %; the spurious speeds stay (peaks 0.073 / 0.052 / 0.062 m/s against
+        0.078 / 0.053 / 0.063). Through the whole set of sweeps (``snakemake -j2 all stress
+        validate gallery spread budget surface`` from emptied result folders) the lock
+        exchange's head speed stays inside its spread over output intervals (the ``spread``
+        study's medians -7.8 / -2.2 / -0.3 % at dx = 0.02 / 0.01 / 0.005, ranges 5.6 / 4.0 /
+        2.2 points, against -8.7 / -2.9 / +0.4 %, 5.8 / 3.1 / 0.7), every stress run stays
+        stable with no energy gain, the 20 s stratified tank ends at 0.031 m/s (0.074), and
+        the ramp's wall guard fires 312 times (365).
     free_surface_threshold : float
         A particle is on the free surface (P = 0, paper 4.2) when its number density falls
         below this fraction of the full-support lattice value. Default 0.9: on the starting

@@ -337,10 +337,10 @@ class ThreeLayerRest:
     layers (each fluid's density between its starting bottom and top), the spurious speed
     against the long-wave speed sqrt(g H), and the drift of each layer's mean height."""
 
-    pressure_tolerance = 0.05
+    pressure_tolerance = 0.01
     """Mean |p - p_exact| below 0.75 H, over the last five frames, as a fraction of the bed
-    pressure, that counts as agreement (the P = 0 condition on the top row's centres, dx/2
-    below the water line, alone makes rho g dx / 2)."""
+    pressure, that counts as agreement (issue 9's bound; measured 0.30 / 0.27 % at dx = 0.02
+    / 0.01 over the scene's 2 s)."""
     speed_tolerance = 0.02
     """Median fluid speed at the end, as a fraction of sqrt(g H), that counts as at rest."""
 

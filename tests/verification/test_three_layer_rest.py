@@ -26,10 +26,10 @@ def test_exact_profile_has_its_kinks_where_the_layers_meet():
 def test_three_layers_stay_hydrostatic_and_at_rest(row):
     assert row["finished"] and row["n_lost_particles"] == 0
     assert row["bed_pressure_pa"] == pytest.approx(3531.6, rel=1e-3)
-    # measured at dx = 0.01: 1.4 % of the bed pressure (the P = 0 rows sit dx/2 below the
-    # water line: rho g dx / 2 alone is 1.4 % of it at the surface)
+    # measured at dx = 0.01: 0.27 % of the bed pressure (1.03 % with step_landing = last,
+    # whose frames follow two half steps)
     assert row["pressure_error"] < ThreeLayerRest.pressure_tolerance
-    # measured: median 0.012 m/s, max 0.080 m/s after 2 s, against sqrt(g H) = 1.7 m/s
+    # measured: median 0.011 m/s, max 0.046 m/s after 2 s, against sqrt(g H) = 1.7 m/s
     c = math.sqrt(9.81 * row["depth_m"])
     assert row["median_speed_end_m_s"] < ThreeLayerRest.speed_tolerance * c
     assert row["max_speed_end_m_s"] < 0.15 * c
