@@ -214,6 +214,15 @@ class Numerics:
         5.3 (``mfisph scaling``, docs/performance.md). Round-off-level differences in the
         pressures: the dx = 0.005 lock exchange took 1023 instead of 1039 steps, head
         speed -0.7 against -0.9 %, energy gain 0.29 % both.
+    ppe_amg_restriction : str
+        The AMG's restriction. ``"transpose"`` (default): R = P^T, the symmetric hierarchy
+        (the aggregation's candidate and the prolongation's smoothing done once);
+        ``"adjoint"``: R smoothed with A^T like P with A (pyamg's nonsymmetric set-up), as the
+        PPE's mirrored dummies make A slightly nonsymmetric. On 20 captured systems of the dx
+        = 0.005 lock exchange (t = 0.5 s, 10 362 unknowns, the hierarchy built on the first
+        and the rest swapped in, warm start, 1e-6): set-up 24 against 36 ms, 6.1 against 6.3
+        BiCGSTAB iterations per solve, 17.0 against 18.8 ms per solve with the set-up
+        (medians of four alternating passes, 2 threads).
     ppe_row_order : str
         The numbering of the PPE's rows. ``"cells"`` (default): at every scheduled
         hierarchy rebuild (``ppe_rebuild_every``) the rows are sorted by the cell of the
@@ -556,6 +565,7 @@ class Numerics:
     ppe_maxiter: int = 200
     ppe_amg_theta: float = 0.1
     ppe_amg_prolongation: str = "filtered"
+    ppe_amg_restriction: str = "transpose"
     ppe_rebuild_every: int = 20
     ppe_row_order: str = "cells"
     wall_layers: int = 0
@@ -614,13 +624,13 @@ class Numerics:
             off.add("density_reinit_target")
         if self.projection == "exact":
             off.update({"ppe_solver", "ppe_rtol", "ppe_maxiter", "ppe_amg_theta",
-                        "ppe_amg_prolongation", "ppe_row_order",
+                        "ppe_amg_prolongation", "ppe_amg_restriction", "ppe_row_order",
                         "ppe_rebuild_every", "pressure_gradient", "pressure_floor",
                         "interface_pressure",
                         "wall_density", "surface_gradient", "free_surface_pressure"})
         elif self.ppe_solver != "amg":
             off.update({"ppe_rebuild_every", "ppe_rtol", "ppe_maxiter", "ppe_amg_theta",
-                        "ppe_amg_prolongation", "ppe_row_order"})
+                        "ppe_amg_prolongation", "ppe_amg_restriction", "ppe_row_order"})
         return off
 
 
@@ -628,6 +638,7 @@ CHOICES = {
     "kernel": ("wendland_c2", "cubic_spline"),
     "ppe_solver": ("amg", "direct"),
     "ppe_amg_prolongation": ("filtered", "full"),
+    "ppe_amg_restriction": ("transpose", "adjoint"),
     "ppe_row_order": ("cells", "particle"),
     "ppe_source": ("continuity", "density"),
     "divergence_form": ("plain", "corrected"),

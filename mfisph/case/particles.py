@@ -43,6 +43,19 @@ def points_in_shape(points: np.ndarray, shape, strict: bool = False) -> np.ndarr
     imply (650 fluid particles at dx = 0.02). strict=True counts them as outside.
     """
     pts = np.asarray(points, dtype=float).reshape(-1, 2)
+    verts = shape.array()
+    scale = max(1.0, float(np.abs(verts).max()))
+    lo = verts.min(axis=0) - 2 * _EPS * scale
+    hi = verts.max(axis=0) + 2 * _EPS * scale
+    near = np.all((pts >= lo) & (pts <= hi), axis=1)  # outside the bounding box: outside
+    result = np.zeros(pts.shape[0], dtype=bool)
+    if near.any():
+        result[near] = _in_polygon(pts[near], shape, scale, strict)
+    return result
+
+
+def _in_polygon(pts, shape, scale, strict):
+    """:func:`points_in_shape` for points inside the polygon's bounding box."""
     a, b = _segments(shape)
     px, py = pts[:, 0:1], pts[:, 1:2]
     ax, ay, bx, by = a[:, 0], a[:, 1], b[:, 0], b[:, 1]
@@ -53,7 +66,6 @@ def points_in_shape(points: np.ndarray, shape, strict: bool = False) -> np.ndarr
     L2 = ex * ex + ey * ey
     t = np.clip(((px - ax) * ex + (py - ay) * ey) / np.where(L2 > 0, L2, 1.0), 0.0, 1.0)
     d2 = (px - ax - t * ex) ** 2 + (py - ay - t * ey) ** 2
-    scale = max(1.0, float(np.abs(shape.array()).max()))
     on_edge = d2.min(axis=1) <= (_EPS * scale) ** 2
     return (inside & ~on_edge) if strict else (inside | on_edge)
 

@@ -453,11 +453,12 @@ def number_density_gradient(offsets, nbr, rx, ry, dwr, nfluid):
 
 
 @njit(cache=True, parallel=True)
-def highest_fluid_neighbour(offsets, nbr, height, is_fluid):
-    """The greatest ``height`` (m) among each particle's fluid neighbours; -inf with none."""
+def highest_fluid_neighbour(offsets, nbr, height, is_fluid, first):
+    """The greatest ``height`` (m) among each particle's fluid neighbours, for the particles
+    from ``first`` on (-inf before it, and with no fluid neighbour)."""
     n = offsets.shape[0] - 1
     out = np.full(n, -np.inf)
-    for a in prange(n):
+    for a in prange(first, n):
         top = -np.inf
         for k in range(offsets[a], offsets[a + 1]):
             b = nbr[k]

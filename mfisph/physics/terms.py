@@ -77,7 +77,8 @@ class FreeSurface:
         self._fluid_test(ps, nb, geom, surface)
         if self.dry_walls:
             height = self.up[0] * ps.x + self.up[1] * ps.y
-            top = highest_fluid_neighbour(*nb, height, is_fluid)
+            # the solid particles' test only: the fluid ones come first
+            top = highest_fluid_neighbour(*nb, height, is_fluid, ps.nfluid)
             surface = np.where(is_fluid, surface, top < height - 0.5 * self.dx)
         surface[ps.kind == KIND_DUMMY] = False
         return surface
@@ -436,12 +437,21 @@ class ExtrapolatedSurface:
         self.moment = moment
         self.full_sum = full_sum
         self.fluid = ps.kind == KIND_FLUID
+        self._last = (None, None, None, None)
 
     def _rows(self, ps, nb, geom, surface):
+        """The held particles and :func:`surface_extrapolation`'s arrays for these
+        neighbours and flags: the PPE's rows and the correction of one step read the same,
+        computed once (the step passes the same objects to both, at the same r*)."""
+        last_nb, last_geom, last_surface, rows = self._last
+        if nb is last_nb and geom is last_geom and surface is last_surface:
+            return rows
         held = surface & ~self.fluid
-        return held, surface_extrapolation(*nb, *geom[:2], geom[3], ps.vol, ps.rho, ps.kind,
+        rows = held, surface_extrapolation(*nb, *geom[:2], geom[3], ps.vol, ps.rho, ps.kind,
                                            ps.parent, held, surface & self.fluid, self.delta,
                                            self.full_sum, self.MIN_FILL)
+        self._last = (nb, geom, surface, rows)
+        return rows
 
     def rows(self, ps, nb, geom, surface):
         """(the particles held at P = 0, the extra diagonal of every row)."""
@@ -450,8 +460,6 @@ class ExtrapolatedSurface:
 
     def acceleration(self, ps, nb, geom, surface, ax, ay):
         nf = ps.nfluid
-        # the rows and normals again, at the same r* and neighbours as the PPE's: recomputed
-        # (one pass over the surface particles) rather than carried from phase to phase
         held, (_, nx, ny, done) = self._rows(ps, nb, geom, surface)
         sx, sy = extrapolated_surface_acceleration(*nb, *geom[:2], geom[3], ps.vol, ps.rho,
                                                    ps.p, ps.kind, ps.parent, held, done[:nf],

@@ -437,8 +437,10 @@ class Hierarchy:
     hierarchy. ``filtered`` smooths the prolongation on the strong couplings only
     (:func:`_filtered_jacobi_smoothed`). ``symmetric`` builds the symmetric hierarchy
     (restriction = prolongation transposed), so that a V-cycle is a symmetric
-    preconditioner for a symmetric matrix (CG); the PPE as assembled is not symmetric (its
-    dummy mapping), so the solver uses the default.
+    preconditioner for a symmetric matrix (CG). The PPE as assembled is not symmetric (its
+    dummy mapping), but BiCGSTAB takes any preconditioner, and the run's solver builds the
+    symmetric one (``ppe_amg_restriction = transpose``): it skips the transposed aggregation
+    candidates and the smoothing of the restriction, a third of the set-up.
     """
 
     def __init__(self, A, max_coarse: int = 50, theta: float = 0.0, symmetric: bool = False,
@@ -504,12 +506,12 @@ def _csr_arrays(A):
             np.ascontiguousarray(dat, dtype=np.float64))
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def _csr_diagonal(ptr, idx, dat):
     """The diagonal of a square CSR matrix (0 where a row has no diagonal entry)."""
     n = ptr.shape[0] - 1
     d = np.zeros(n)
-    for i in range(n):
+    for i in prange(n):
         for k in range(ptr[i], ptr[i + 1]):
             if idx[k] == i:
                 d[i] += dat[k]

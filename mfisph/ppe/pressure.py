@@ -137,8 +137,10 @@ class PressureSolver:
 
     ``amg``: smoothed-aggregation AMG (pyamg set-up) preconditioning BiCGSTAB, run compiled
     (:mod:`mfisph.ppe.amg`); the dummy mapping makes A slightly non-symmetric, so plain CG is not
-    safe. The hierarchy is rebuilt when ``step % rebuild_every == 0``, when the matrix size
-    changes, when a solve needs more than twice the iterations of the first solve after the
+    safe. ``transpose_restriction``: the hierarchy restricts with P^T (a symmetric
+    V-cycle) instead of a prolongation smoothed with A^T. The hierarchy is rebuilt when
+    ``step % rebuild_every == 0``, when the matrix size changes, when a solve needs more
+    than twice the iterations of the first solve after the
     last rebuild (plus two), or when a stale hierarchy fails to converge; in between, only the
     fine-level matrix is swapped. Each solve starts from the previous solution. Because the
     schedule depends on the step number and the solver state only, a run resumed from a
@@ -148,12 +150,13 @@ class PressureSolver:
 
     def __init__(self, method: str = "amg", rtol: float = 1e-6, maxiter: int = 200,
                  rebuild_every: int = 20, strength_theta: float = 0.0,
-                 filtered: bool = False):
+                 filtered: bool = False, transpose_restriction: bool = False):
         if method not in ("amg", "direct"):
             raise ValueError(f"unknown PPE solver {method!r} (known: amg, direct)")
         self.method = method
         self.theta = strength_theta
         self.filtered = filtered
+        self.transpose_restriction = transpose_restriction
         self.rtol = rtol
         self.maxiter = maxiter
         self.rebuild_every = max(int(rebuild_every), 1)
@@ -162,6 +165,13 @@ class PressureSolver:
         self.guess = None
         self._hierarchy = None
         self._fresh_iterations = 0
+
+    @classmethod
+    def from_numerics(cls, num) -> PressureSolver:
+        """The solver a :class:`~mfisph.defaults.Numerics` names (``ppe_*`` settings)."""
+        return cls(num.ppe_solver, num.ppe_rtol, num.ppe_maxiter, num.ppe_rebuild_every,
+                   num.ppe_amg_theta, num.ppe_amg_prolongation == "filtered",
+                   num.ppe_amg_restriction == "transpose")
 
     def rebuild_due(self, step: int) -> bool:
         """Whether the solve of step number ``step`` (0-based) rebuilds on schedule."""
@@ -199,7 +209,8 @@ class PressureSolver:
                 stale = its < 0
             if stale:
                 self._hierarchy = h = Hierarchy(_matrix(A, n), theta=self.theta,
-                                                     filtered=self.filtered)
+                                                filtered=self.filtered,
+                                                symmetric=self.transpose_restriction)
                 self.rebuilds += 1
                 rebuilt = True
                 p, its, res = h.solve(A, rhs, x0, self.rtol, self.maxiter)

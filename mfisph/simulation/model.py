@@ -224,10 +224,8 @@ class Model:
             source=make_source(num, n0, ps, density_timescale(num, h, scene.gravity)),
             projection=(ExactProjection(ps, scene.gravity) if num.projection == "exact"
                         else CompactProjection(
-                            PressureEquation(ps, PressureSolver(
-                                num.ppe_solver, num.ppe_rtol, num.ppe_maxiter,
-                                num.ppe_rebuild_every, num.ppe_amg_theta,
-                                num.ppe_amg_prolongation == "filtered"), surface_rows,
+                            PressureEquation(ps, PressureSolver.from_numerics(num),
+                                             surface_rows,
                                 CellRows(2.0 * h) if (num.ppe_row_order == "cells"
                                                       and num.ppe_solver == "amg")
                                 else ParticleRows()),

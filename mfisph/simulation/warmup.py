@@ -46,8 +46,7 @@ def _solver():
     from mfisph.ppe.pressure import PressureSolver
 
     num = Numerics()
-    solver = PressureSolver("amg", num.ppe_rtol, num.ppe_maxiter, num.ppe_rebuild_every,
-                            num.ppe_amg_theta, num.ppe_amg_prolongation == "filtered")
+    solver = PressureSolver.from_numerics(num)
     indptr, indices, data, rhs = _poisson(48)
     for step in range(2):  # a rebuild, then a solve on the swapped-in matrix
         solver.solve(indptr, indices, data, rhs, step)

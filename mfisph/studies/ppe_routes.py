@@ -6,8 +6,9 @@ on a sequence of captured PPE systems against the routes issue 10 asks about:
 
 ``bicgstab_amg``
     the production solver, compiled end to end (two V-cycles per iteration);
-``bicgstab_amg_full`` (or ``_filtered``)
-    the same with the other prolongation smoothing (``ppe_amg_prolongation``);
+``bicgstab_amg_full`` (or ``_filtered``), ``bicgstab_amg_adjoint`` (or ``_transpose``)
+    the same with the other prolongation smoothing (``ppe_amg_prolongation``), and with the
+    other restriction (``ppe_amg_restriction``);
 ``bicgstab_amg_py`` / ``cg_amg_symmetric``
     the same V-cycle driven by SciPy's BiCGSTAB on today's matrix, and by SciPy's CG on the
     *symmetric* PPE in which each wall row also carries the equations of the dummies that
@@ -193,11 +194,12 @@ def _sequence(matrices, x_first, solve):
     return its, calls, res, total
 
 
-def compare(plain, sym, x_first, theta, rtol, maxiter=200, filtered=True):
+def compare(plain, sym, x_first, theta, rtol, maxiter=200, filtered=True, transpose=True):
     """Time each route over the captured sequence -- ``plain``: the systems as assembled,
     ``sym``: their symmetric forms, each a list of (matrix, rhs) -- with the hierarchy or
-    factor built on the first system and refreshed or reused for the rest, as the run does.
-    Returns one row per route."""
+    factor built on the first system and refreshed or reused for the rest, as the run does
+    (``filtered``, ``transpose``: the run's ``ppe_amg_prolongation`` and
+    ``ppe_amg_restriction``). Returns one row per route."""
     from mfisph.ppe.amg import Hierarchy
 
     rows = []
@@ -216,13 +218,18 @@ def compare(plain, sym, x_first, theta, rtol, maxiter=200, filtered=True):
         made = build()
         return made, time.perf_counter() - t0
 
-    # the production solver, the same with an extrapolated start, and with the other
-    # prolongation smoothing (full when the run filters, filtered when it does not)
-    for route, extrapolate, filt in (("bicgstab_amg", False, filtered),
-                                     ("bicgstab_amg_extrapolated", True, filtered),
-                                     ("bicgstab_amg_" + ("full" if filtered else "filtered"),
-                                      False, not filtered)):
-        h, setup = timed(lambda f=filt: Hierarchy(plain[0][0], theta=theta, filtered=f))
+    # the production solver, the same with an extrapolated start, with the other
+    # prolongation smoothing (full when the run filters, filtered when it does not) and with
+    # the other restriction (P^T or the smoothed adjoint)
+    other_restriction = "adjoint" if transpose else "transpose"
+    for route, extrapolate, filt, trans in (
+            ("bicgstab_amg", False, filtered, transpose),
+            ("bicgstab_amg_extrapolated", True, filtered, transpose),
+            ("bicgstab_amg_" + ("full" if filtered else "filtered"), False, not filtered,
+             transpose),
+            ("bicgstab_amg_" + other_restriction, False, filtered, not transpose)):
+        h, setup = timed(lambda f=filt, t=trans: Hierarchy(plain[0][0], theta=theta,
+                                                           filtered=f, symmetric=t))
 
         def production(k, A, b, hist, h=h, extrapolate=extrapolate):
             x0 = 2 * hist[-1] - hist[-2] if extrapolate and len(hist) > 1 else hist[-1]
@@ -233,7 +240,8 @@ def compare(plain, sym, x_first, theta, rtol, maxiter=200, filtered=True):
 
         record(route, "mirrored dummies", setup, _sequence(plain, x_first, production),
                "compiled, 2 V-cycles per iteration, "
-               + ("filtered" if filt else "full") + " prolongation smoothing")
+               + ("filtered" if filt else "full") + " prolongation smoothing, restriction "
+               + ("P^T" if trans else "the smoothed adjoint"))
 
     # like-for-like Python-driven Krylov: BiCGSTAB on today's matrix, CG on the symmetric one
     for route, matrices, method, symmetric in (
@@ -379,7 +387,9 @@ def ppe_routes(scene_path, out_csv, dx=0.005, t_capture=0.5, n_systems=20, repea
             x_first = np.zeros(plain[0][1].shape[0])
         theta = model.numerics.ppe_amg_theta
         filtered = model.numerics.ppe_amg_prolongation == "filtered"
-        runs = [compare(plain, sym, x_first, theta, rtol, filtered=filtered)
+        transpose = model.numerics.ppe_amg_restriction == "transpose"
+        runs = [compare(plain, sym, x_first, theta, rtol, filtered=filtered,
+                        transpose=transpose)
                 for _ in range(repeats)]
         if settings_csv is not None:
             write_rows(amg_settings(plain, x_first, settings_rtol), settings_csv,

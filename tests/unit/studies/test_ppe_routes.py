@@ -64,7 +64,8 @@ def test_every_route_reaches_the_direct_solution():
     rows = pr.compare(plain, sym, systems[0]["guess"], model.numerics.ppe_amg_theta,
                       rtol=1e-8)
     assert {r["route"] for r in rows} == {"bicgstab_amg", "bicgstab_amg_extrapolated",
-                                         "bicgstab_amg_full", "bicgstab_amg_py", "cg_amg_symmetric",
+                                         "bicgstab_amg_full", "bicgstab_amg_adjoint",
+                                         "bicgstab_amg_py", "cg_amg_symmetric",
                                          "bicgstab_lu_stale"}
     for r in rows:
         assert r["worst_true_residual"] <= 1e-7, r
