@@ -189,7 +189,7 @@ class Model:
     steps_done: int = 0
     timers: dict = field(default_factory=lambda: dict.fromkeys(PHASES, 0.0))
     budget: object = field(default_factory=NoBudget)  # NoBudget | EnergyBudget
-    landing: object = field(default_factory=lambda: EvenLanding())  # EvenLanding | LastLanding
+    landing: object = field(default_factory=EvenLanding)  # EvenLanding | LastLanding
 
     @classmethod
     def from_scene(cls, scene) -> Model:
