@@ -4,7 +4,8 @@ surface and the rigid lid).
 
 The loop lands a step on every output time (``step_landing``: by default each interval
 between two output times divided into equal steps), so moving the output interval changes the
-step lengths by a few per cent and nothing else of the physics. The head speed's response to that is the run-to-run spread of the measurement
+step lengths by a few per cent and nothing else of the physics. The head speed's response
+to that is the run-to-run spread of the measurement
 (:func:`mfisph.analysis.measures.head_speed`, against the two-layer theory for the run's own
 depth): two settings whose head speeds differ by less than the spread at their resolution
 cannot be told apart from one run each. Each row is one run; the spread of a scene at a
