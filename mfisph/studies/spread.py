@@ -47,22 +47,42 @@ def spread_by_case(rows) -> dict:
     return out
 
 
+def observed_order(stats) -> dict:
+    """{(scene, dx): p} with p = ln(|e_c| / |e|) / ln(dx_c / dx), e the median head-speed
+    error at dx and e_c at the next coarser dx_c of the same scene (``spread_by_case``'s
+    medians): the observed order of the error against the theory between the two. Where the
+    ranges of the two resolutions are as wide as their medians the order is not resolved;
+    the table carries both."""
+    out = {}
+    scenes = list(dict.fromkeys(scene for scene, _ in stats))
+    for scene in scenes:
+        dxs = sorted((dx for sc, dx in stats if sc == scene), reverse=True)
+        for coarse, fine in zip(dxs, dxs[1:]):
+            ec, ef = abs(stats[scene, coarse][0]), abs(stats[scene, fine][0])
+            out[scene, fine] = (float(np.log(ec / ef) / np.log(coarse / fine))
+                                if ec > 0.0 and ef > 0.0 else float("nan"))
+    return out
+
+
 def summarise(files, out_csv, out_png):
-    """One row per run, each with its scene's and resolution's median and range; writes the
-    CSV and the plot, returns the rows."""
+    """One row per run, each with its scene's and resolution's median and range and the
+    observed order of the median against the next coarser resolution; writes the CSV and the
+    plot, returns the rows."""
     rows = [_run_row(f) for f in files]
     stats = spread_by_case(rows)
+    orders = observed_order(stats)
     for r in rows:
         med, lo, hi = stats[r["scene"], r["dx"]]
-        r |= {"median_error_at_dx": med, "spread_at_dx": hi - lo}
+        r |= {"median_error_at_dx": med, "spread_at_dx": hi - lo,
+              "observed_order_at_dx": orders.get((r["scene"], r["dx"]), float("nan"))}
     order = list(dict.fromkeys(r["scene"] for r in rows))
     rows.sort(key=lambda r: (order.index(r["scene"]), -r["dx"], r["output_interval_s"]))
     write_rows(rows, out_csv, first="run")
-    _plot(rows, stats, out_png)
+    _plot(rows, stats, orders, out_png)
     return rows
 
 
-def _plot(rows, stats, out):
+def _plot(rows, stats, orders, out):
     import matplotlib
 
     matplotlib.use("Agg")
@@ -71,22 +91,25 @@ def _plot(rows, stats, out):
     from mfisph.analysis.figures import save
 
     scenes = list(dict.fromkeys(scene for scene, _ in stats))
-    fig, axes = plt.subplots(1, len(scenes), figsize=(6.2 * len(scenes), 3.8), sharey=True,
+    fig, axes = plt.subplots(1, len(scenes), figsize=(6.2 * len(scenes), 4.6), sharey=True,
                              squeeze=False)
     for ax, scene in zip(axes[0], scenes):
         mine = [(dx, v) for (sc, dx), v in stats.items() if sc == scene]
         for (dx, (med, lo, hi)), colour in zip(mine, ("C0", "C1", "C2", "C3")):
             sel = [r for r in rows if r["scene"] == scene and r["dx"] == dx]
             iv = [r["output_interval_s"] for r in sel]
+            p = orders.get((scene, dx))
             ax.plot(iv, [100 * r["error"] for r in sel], "o-", color=colour, ms=6,
                     label=f"dx = {dx:g} m: median {100 * med:+.1f} %, range "
-                          f"{100 * (hi - lo):.1f} points")
+                          f"{100 * (hi - lo):.1f} points"
+                          + ("" if p is None else f", order {p:.1f} from the coarser"))
             ax.axhspan(100 * lo, 100 * hi, color=colour, alpha=0.12, lw=0)
             ax.axhline(100 * med, color=colour, ls="--", lw=1)
         ax.axhline(0.0, color="k", lw=0.8)
-        ax.set_xlabel("output interval (s): only the steps that land on output times move")
+        ax.set_xlabel("output interval (s): only the step lengths move")
         ax.set_title(f"{scene}: one run's head-speed error and its spread", fontsize=9)
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7, loc="best")
+        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.15), ncol=1,
+                  frameon=False)
     axes[0][0].set_ylabel("head speed against theory (%)")
     save(fig, out, pdf=False)
