@@ -204,6 +204,9 @@ def main(argv=None):
     args = parser.parse_args(argv)
     handlers = {"run": cmd_run, "info": cmd_info, "warm-up": cmd_warm_up}
     handler = handlers.get(args.command) or getattr(args, "handler", None)
+    from mfisph.simulation.memory import hold_freed_memory
+
+    hold_freed_memory()  # every command that steps a model (run, scaling, the benchmarks)
     try:
         return handler(args)
     except KeyboardInterrupt:

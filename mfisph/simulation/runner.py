@@ -29,6 +29,7 @@ from mfisph.simulation.loop import (
     Simulation,
     WallTimeInterval,
 )
+from mfisph.simulation.memory import hold_freed_memory
 from mfisph.simulation.model import PHASES, Divergence, Model
 
 
@@ -213,6 +214,7 @@ def run(scene, out, *, progress=None, checkpoint_every=5.0, resume=True,
     # free to use both cores made each AMG set-up 4-7 times slower (measured); the dense
     # algebra here is tiny, so one BLAS thread per run, and Numba's threads do the work
     blas_limit = threadpool_limits(limits=1, user_api="blas")
+    hold_freed_memory()
     try:
         sim.run()
     except (Divergence, KeyboardInterrupt) as exc:
