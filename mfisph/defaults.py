@@ -222,7 +222,8 @@ class Numerics:
         = 0.005 lock exchange (t = 0.5 s, 10 362 unknowns, the hierarchy built on the first
         and the rest swapped in, warm start, 1e-6): set-up 24 against 36 ms, 6.1 against 6.3
         BiCGSTAB iterations per solve, 17.0 against 18.8 ms per solve with the set-up
-        (medians of four alternating passes, 2 threads).
+        (medians of four alternating passes, 2 threads). With ``ppe_system = symmetric`` (CG)
+        the restriction is always P^T.
     ppe_row_order : str
         The numbering of the PPE's rows. ``"cells"`` (default): at every scheduled
         hierarchy rebuild (``ppe_rebuild_every``) the rows are sorted by the cell of the
@@ -237,6 +238,32 @@ class Numerics:
         4096 rows) the same 12.3 ms. The pressures differ at the solver's tolerance: the
         run to 2.155 s took 1044 instead of 1023 steps, head speed -0.8 % and energy gain
         0.29 % in both.
+    ppe_system : str
+        Which matrix the PPE is and which Krylov method solves it. ``"mirrored"`` (default):
+        the rows of the fluid and wall particles as :func:`~mfisph.ppe.pressure.assemble`
+        builds them, each dummy's pair moved to its wall parent's column; not symmetric (a
+        fluid row sees a wall's dummies, the wall row does not see the fluid), so BiCGSTAB
+        with two V-cycles per iteration. ``"symmetric"``: each wall row also carries the
+        pairs of the dummies that mirror it (the Galerkin form Q^T A Q of P_dummy = P_wall,
+        not their sources: a dummy holds no fluid), which makes the matrix symmetric positive
+        definite, solved by conjugate gradients with one V-cycle of the symmetric hierarchy
+        per iteration (:func:`~mfisph.ppe.amg._pcg`); the fluid rows and the right-hand side
+        are the same. dx = 0.005 lock exchange with SPS to 2.155 s on 2 threads, whole
+        process, alternating mirrored / symmetric three times (``mfisph wallclock ...
+        --repeats 1 --set ppe_system=S``): 20.6 / 19.6, 21.3 / 21.5, 21.5 / 19.5 s (medians
+        21.3 / 19.6 s), 849 / 824 steps, 5.5 BiCGSTAB against 9.4 CG iterations per step,
+        PPE solve 9.6-10.2 against 8.6-9.6 s, head speed +0.4 / +1.6 % against the two-layer
+        theory. Through the whole set of sweeps (``snakemake -j2 all stress validate gallery
+        spread budget surface`` from emptied result folders, symmetric against mirrored): the
+        lock exchange -7.3 / -3.1 / +1.5 % at dx = 0.02 / 0.01 / 0.005 (-8.2 / -2.3 / +0.3),
+        the spread's medians -8.3 / -2.9 / +1.6 % (-7.8 / -2.2 / -0.6), no energy gain in
+        any run, the standing wave damped 1.0 / 3.2 % per half period (2.9 / 3.7), but the
+        wall particles hold less: the wall guard fires 18 / 46 / 36 times in the lock
+        exchange (11 / 28 / 28), 184 times in the stress sweep (117) and 414 on the ramp
+        (329), the issue that keeps ``mirrored`` the default. With the dummies' sources
+        added to their wall's row as well (the Galerkin right-hand side Q^T b) the guard
+        fired less (12 / 18 / 24, the ramp 232) but the front ran -13.0 / -4.0 / +0.1 % and
+        the spread at dx = 0.005 gained 0.20 % of the released PE in one of its runs.
     ppe_maxiter : int
         Iteration cap; not reaching ``ppe_rtol`` stops the run with an error. Default 200.
     wall_layers : int
@@ -568,6 +595,7 @@ class Numerics:
     ppe_amg_restriction: str = "transpose"
     ppe_rebuild_every: int = 20
     ppe_row_order: str = "cells"
+    ppe_system: str = "mirrored"
     wall_layers: int = 0
     projection: str = "compact"
     pressure_gradient: str = "local_symmetric"
@@ -625,12 +653,15 @@ class Numerics:
         if self.projection == "exact":
             off.update({"ppe_solver", "ppe_rtol", "ppe_maxiter", "ppe_amg_theta",
                         "ppe_amg_prolongation", "ppe_amg_restriction", "ppe_row_order",
-                        "ppe_rebuild_every", "pressure_gradient", "pressure_floor",
+                        "ppe_rebuild_every", "ppe_system", "pressure_gradient",
+                        "pressure_floor",
                         "interface_pressure",
                         "wall_density", "surface_gradient", "free_surface_pressure"})
         elif self.ppe_solver != "amg":
             off.update({"ppe_rebuild_every", "ppe_rtol", "ppe_maxiter", "ppe_amg_theta",
                         "ppe_amg_prolongation", "ppe_amg_restriction", "ppe_row_order"})
+        if self.ppe_system == "symmetric":
+            off.add("ppe_amg_restriction")  # CG needs the symmetric hierarchy: always P^T
         return off
 
 
@@ -640,6 +671,7 @@ CHOICES = {
     "ppe_amg_prolongation": ("filtered", "full"),
     "ppe_amg_restriction": ("transpose", "adjoint"),
     "ppe_row_order": ("cells", "particle"),
+    "ppe_system": ("mirrored", "symmetric"),
     "ppe_source": ("continuity", "density"),
     "divergence_form": ("plain", "corrected"),
     "density_reinit_target": ("predicted", "moved"),

@@ -190,7 +190,8 @@ def build_parser():
     pw = sub.add_parser("warm-up", help="compile one half of the step's Numba kernels into the "
                                         "cache (run both halves side by side before the runs)")
     pw.add_argument("part", choices=("solver", "step"),
-                    help="solver: the AMG-BiCGSTAB; step: every other kernel of a default step")
+                    help="solver: the AMG-preconditioned Krylov solve; step: every other "
+                         "kernel of a default step")
     pw.add_argument("--report", metavar="JSON",
                     help="also write the part and the seconds it took here")
     from mfisph.cli import analyse

@@ -43,7 +43,7 @@ from mfisph.physics.operators import (
     velocity_divergence,
 )
 from mfisph.physics.surfaces import interface_flags, near_surface, scan_region_surface
-from mfisph.ppe.pressure import PressureSolver, assemble
+from mfisph.ppe.pressure import PressureSolver, assemble, wall_members
 from mfisph.ppe.projection import ExactSolver
 
 # -- free surface (paper 4.2) -------------------------------------------------------------
@@ -500,8 +500,10 @@ class PressureEquation:
     """The unified PPE on every fluid and wall particle (dummies mirror their wall parent) and
     its solver; ``row_order`` (:class:`ParticleRows`, :class:`CellRows`) numbers the rows."""
 
-    def __init__(self, ps, solver: PressureSolver, surface_rows=None, row_order=None):
+    def __init__(self, ps, solver: PressureSolver, surface_rows=None, row_order=None,
+                 symmetric: bool = False):
         self.solver = solver
+        self.member_ptr, self.members = wall_members(ps, symmetric)
         self.surface_rows = surface_rows if surface_rows is not None else DirichletSurface(ps)
         self.row_order = row_order if row_order is not None else ParticleRows()
         self._renumber(ps, np.flatnonzero(ps.kind != KIND_DUMMY).astype(np.int64))
@@ -530,7 +532,7 @@ class PressureEquation:
         self.dirichlet, extra = self.surface_rows.rows(ps, nb, geom, surface)
         return assemble(*nb, geom[3], ps.vol, ps.rho, ps.kind, ps.parent, self.row_of,
                         self.dirichlet, source, self.row_particle.shape[0], self.row_particle,
-                        extra)
+                        extra, self.member_ptr, self.members)
 
     def solve(self, ps, system, surface, step):
         """Solve and write P into the particles (0 on the Dirichlet rows); returns the

@@ -1,4 +1,5 @@
-"""Algebraic multigrid preconditioned BiCGSTAB, compiled with Numba end to end.
+"""Algebraic multigrid preconditioned Krylov solves (CG, BiCGSTAB), compiled with Numba end to
+end.
 
 pyamg's building blocks make the smoothed-aggregation hierarchy (the set-up: aggregation,
 prolongation smoothing, Galerkin coarse operators, :func:`smoothed_aggregation`); this module
@@ -324,6 +325,71 @@ def _bicgstab(ip, ix, dat, b, x, rtol, maxiter, h):
     return (it if rnorm <= rtol * bnorm else -1), rnorm / bnorm
 
 
+@njit(cache=True, parallel=True)
+def _pcg(ip, ix, dat, b, x, rtol, maxiter, h):
+    """Preconditioned conjugate gradients for the symmetric positive definite CSR matrix
+    (ip, ix, dat), one V-cycle of the symmetric hierarchy ``h`` (:class:`Levels`, restriction
+    P^T, forward Gauss-Seidel down and backward up: a symmetric preconditioner) per
+    iteration; x is the initial guess and is overwritten.
+
+    As :func:`_bicgstab`: convergence is declared on the true residual ||b - A x|| / ||b||
+    <= rtol, the recurrence's residual only proposing it (a false convergence restarts from
+    the true residual). Returns (iterations, true relative residual); iterations = -1 when
+    ``maxiter`` was reached without meeting ``rtol``.
+    """
+    n = b.shape[0]
+    tot = h.vo[h.vo.shape[0] - 1]
+    w = Work(np.zeros(tot), np.zeros(tot), np.zeros(tot), np.zeros(tot))
+    bnorm = np.sqrt(_dot(b, b))
+    if bnorm == 0.0:
+        for i in range(n):
+            x[i] = 0.0
+        return 0, 0.0
+    r = np.empty(n)
+    z = np.empty(n)
+    p = np.empty(n)
+    q = np.empty(n)
+    rz = 1.0
+    restart = True
+    it = 0
+    while it < maxiter:
+        if restart:
+            _spmv(ip, ix, dat, x, r, 0, 0, n)
+            for i in prange(n):
+                r[i] = b[i] - r[i]
+            if np.sqrt(_dot(r, r)) <= rtol * bnorm:
+                return it, np.sqrt(_dot(r, r)) / bnorm
+            _vcycle(h, r, z, w)
+            rz = _dot(r, z)
+            for i in prange(n):
+                p[i] = z[i]
+            restart = False
+        it += 1
+        _spmv(ip, ix, dat, p, q, 0, 0, n)
+        pq = _dot(p, q)
+        if pq <= 0.0 or rz <= 0.0:  # not positive definite along p: start again
+            restart = True
+            continue
+        alpha = rz / pq
+        for i in prange(n):
+            x[i] += alpha * p[i]
+            r[i] -= alpha * q[i]
+        if np.sqrt(_dot(r, r)) <= rtol * bnorm:
+            restart = True  # confirm with the true residual
+            continue
+        _vcycle(h, r, z, w)
+        rz1 = _dot(r, z)
+        beta = rz1 / rz
+        rz = rz1
+        for i in prange(n):
+            p[i] = z[i] + beta * p[i]
+    _spmv(ip, ix, dat, x, r, 0, 0, n)
+    for i in prange(n):
+        r[i] = b[i] - r[i]
+    rnorm = np.sqrt(_dot(r, r))
+    return (it if rnorm <= rtol * bnorm else -1), rnorm / bnorm
+
+
 def _flatten(mats) -> Stack:
     if not mats:  # a one-level hierarchy: the dense coarse solve is the whole V-cycle
         z = np.zeros(1, dtype=np.int64)
@@ -437,10 +503,11 @@ class Hierarchy:
     hierarchy. ``filtered`` smooths the prolongation on the strong couplings only
     (:func:`_filtered_jacobi_smoothed`). ``symmetric`` builds the symmetric hierarchy
     (restriction = prolongation transposed), so that a V-cycle is a symmetric
-    preconditioner for a symmetric matrix (CG). The PPE as assembled is not symmetric (its
-    dummy mapping), but BiCGSTAB takes any preconditioner, and the run's solver builds the
-    symmetric one (``ppe_amg_restriction = transpose``): it skips the transposed aggregation
-    candidates and the smoothing of the restriction, a third of the set-up.
+    preconditioner for a symmetric matrix (CG, ``ppe_system = symmetric``). The mirrored PPE
+    is not symmetric (its dummy mapping), but BiCGSTAB takes any preconditioner, and with it
+    too the run's solver builds the symmetric one (``ppe_amg_restriction = transpose``): it
+    skips the transposed aggregation candidates and the smoothing of the restriction, a third
+    of the set-up.
     """
 
     def __init__(self, A, max_coarse: int = 50, theta: float = 0.0, symmetric: bool = False,
@@ -448,6 +515,7 @@ class Hierarchy:
         mats, prolong, restrict = smoothed_aggregation(A, theta, max_coarse, symmetric,
                                                        filtered=filtered)
         self.n_levels = len(mats)
+        self.symmetric = symmetric
         self.vo = np.cumsum([0] + [m.shape[0] for m in mats]).astype(np.int64)
         self.cinv = np.linalg.pinv(mats[-1].toarray())
         self._p = _flatten(prolong)
@@ -480,13 +548,17 @@ class Hierarchy:
         """The hierarchy as the compiled V-cycle (``_vcycle``) reads it."""
         return Levels(*self._fine, self._a, self._p, self._r, self.diag, self.vo, self.cinv)
 
-    def solve(self, A, b, x0, rtol: float, maxiter: int):
-        """Solve A x = b from x0 (copied); A as for :meth:`refresh`. Returns (x, iterations,
-        relative residual)."""
+    def solve(self, A, b, x0, rtol: float, maxiter: int, cg: bool = False):
+        """Solve A x = b from x0 (copied); A as for :meth:`refresh`. BiCGSTAB, or with ``cg``
+        conjugate gradients (A symmetric positive definite and the hierarchy ``symmetric``).
+        Returns (x, iterations, relative residual)."""
+        if cg and not self.symmetric:
+            raise ValueError("CG needs the symmetric hierarchy (restriction P^T)")
         ptr, idx, dat = _csr_arrays(A)
         x = np.array(x0, dtype=np.float64, copy=True)
         b = np.ascontiguousarray(b, dtype=np.float64)
-        its, res = _bicgstab(ptr, idx, dat, b, x, float(rtol), int(maxiter), self.levels())
+        krylov = _pcg if cg else _bicgstab
+        its, res = krylov(ptr, idx, dat, b, x, float(rtol), int(maxiter), self.levels())
         return x, its, res
 
 

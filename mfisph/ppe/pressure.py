@@ -46,24 +46,31 @@ class PressureSolveError(RuntimeError):
 
 @njit(cache=True, parallel=True)
 def assemble(offsets, nbr, dwr, vol, rho, kind, parent, row_of, dirichlet, source, nrows,
-             row_particle, extra_diag):
+             row_particle, extra_diag, member_ptr, members):
     """The PPE (eq 7 with the eq-12 Laplacian) as CSR arrays and right-hand side.
 
     ``source`` is the right-hand side of eq 7, div(grad P / rho) = source (1/s^2), per
     particle; ``dirichlet`` marks the particles held at P = 0; ``extra_diag`` (m^3/kg per
     m^2, zero in the bulk) is added to each row's diagonal: the missing neighbours of a
     free-surface row whose pressure is extrapolated
-    (:class:`~mfisph.physics.terms.ExtrapolatedSurface`). Returns (indptr, indices,
-    data, rhs) with sorted, duplicate-free columns in every row (dummies of one wall particle
-    are merged into its column), ready for ``scipy.sparse.csr_matrix`` without conversion.
-    Sign convention: the matrix is the negative Laplacian, so it has a positive diagonal and
-    compression gives a positive pressure.
+    (:class:`~mfisph.physics.terms.ExtrapolatedSurface`). The row of particle a also carries
+    the pairs of the particles ``members[member_ptr[a]:member_ptr[a + 1]]`` (the dummies
+    that mirror a wall particle, ``ppe_system = symmetric``; none with ``mirrored``), not
+    their sources: a dummy holds no fluid, so nothing compresses there. Returns (indptr,
+    indices, data, rhs) with sorted, duplicate-free columns in every row (dummies of one wall
+    particle are merged into its column), ready for ``scipy.sparse.csr_matrix`` without
+    conversion. Sign convention: the matrix is the negative Laplacian, so it has a positive
+    diagonal and compression gives a positive pressure.
     """
     bound = np.empty(nrows + 1, dtype=np.int64)
     bound[0] = 0
     for r in range(nrows):
         a = row_particle[r]
-        bound[r + 1] = bound[r] + (offsets[a + 1] - offsets[a]) + 1
+        size = offsets[a + 1] - offsets[a] + 1
+        for j in range(member_ptr[a], member_ptr[a + 1]):
+            d = members[j]
+            size += offsets[d + 1] - offsets[d]
+        bound[r + 1] = bound[r] + size
     cols = np.empty(bound[nrows], dtype=np.int64)
     vals = np.empty(bound[nrows])
     count = np.empty(nrows, dtype=np.int64)
@@ -74,39 +81,43 @@ def assemble(offsets, nbr, dwr, vol, rho, kind, parent, row_of, dirichlet, sourc
         diag = 0.0
         lo = bound[r]
         m = 0
-        for k in range(offsets[a], offsets[a + 1]):
-            b = nbr[k]
-            c = -vol[b] * 4.0 / (rho[a] + rho[b]) * dwr[k]
-            diag += c
-            q = parent[b] if kind[b] == KIND_DUMMY else b
-            target = row_of[q]
-            if target == r:  # a dummy mirroring this very wall particle: P_d - P_a = 0
-                diag -= c
-                continue
-            if target < 0 or fixed or dirichlet[q]:
-                continue
-            # insert (target, -c) into the sorted run cols[lo:lo + m]
-            j = m
-            while j > 0 and cols[lo + j - 1] > target:
-                j -= 1
-            if j > 0 and cols[lo + j - 1] == target:
-                vals[lo + j - 1] -= c
-                continue
-            for t in range(m, j, -1):
-                cols[lo + t] = cols[lo + t - 1]
-                vals[lo + t] = vals[lo + t - 1]
-            cols[lo + j] = target
-            vals[lo + j] = -c
-            m += 1
+        for j in range(member_ptr[a] - 1, member_ptr[a + 1]):
+            e = a
+            if j >= member_ptr[a]:
+                e = members[j]
+            for k in range(offsets[e], offsets[e + 1]):
+                b = nbr[k]
+                c = -vol[b] * 4.0 / (rho[e] + rho[b]) * dwr[k]
+                diag += c
+                q = parent[b] if kind[b] == KIND_DUMMY else b
+                target = row_of[q]
+                if target == r:  # a dummy mirroring this very wall particle: P_d - P_a = 0
+                    diag -= c
+                    continue
+                if target < 0 or fixed or dirichlet[q]:
+                    continue
+                # insert (target, -c) into the sorted run cols[lo:lo + m]
+                i = m
+                while i > 0 and cols[lo + i - 1] > target:
+                    i -= 1
+                if i > 0 and cols[lo + i - 1] == target:
+                    vals[lo + i - 1] -= c
+                    continue
+                for t in range(m, i, -1):
+                    cols[lo + t] = cols[lo + t - 1]
+                    vals[lo + t] = vals[lo + t - 1]
+                cols[lo + i] = target
+                vals[lo + i] = -c
+                m += 1
         diag += extra_diag[a]
-        j = m
-        while j > 0 and cols[lo + j - 1] > r:
-            j -= 1
-        for t in range(m, j, -1):
+        i = m
+        while i > 0 and cols[lo + i - 1] > r:
+            i -= 1
+        for t in range(m, i, -1):
             cols[lo + t] = cols[lo + t - 1]
             vals[lo + t] = vals[lo + t - 1]
-        cols[lo + j] = r
-        vals[lo + j] = diag if diag > 0.0 else 1.0
+        cols[lo + i] = r
+        vals[lo + i] = diag if diag > 0.0 else 1.0
         count[r] = m + 1
         rhs[r] = 0.0 if fixed else -source[a]
     indptr = np.empty(nrows + 1, dtype=np.int64)
@@ -124,6 +135,21 @@ def assemble(offsets, nbr, dwr, vol, rho, kind, parent, row_of, dirichlet, sourc
     return indptr, indices, data, rhs
 
 
+def wall_members(ps, symmetric: bool):
+    """``(member_ptr, members)`` for :func:`assemble`: with ``symmetric`` every wall particle's
+    dummies (the particles whose ``parent`` it is), else none. Particle a's members are
+    ``members[member_ptr[a]:member_ptr[a + 1]]``, in ascending order."""
+    n = ps.n
+    if not symmetric:
+        return np.zeros(n + 1, dtype=np.int64), np.zeros(0, dtype=np.int64)
+    dummies = np.flatnonzero(ps.kind == KIND_DUMMY)
+    owner = ps.parent[dummies]
+    order = np.lexsort((dummies, owner))
+    ptr = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(np.bincount(owner, minlength=n), out=ptr[1:])
+    return ptr, dummies[order].astype(np.int64)
+
+
 @dataclass
 class PPESolution:
     p: np.ndarray
@@ -135,10 +161,13 @@ class PPESolution:
 class PressureSolver:
     """Solve A p = b for the PPE with the method named in :class:`~mfisph.defaults.Numerics`.
 
-    ``amg``: smoothed-aggregation AMG (pyamg set-up) preconditioning BiCGSTAB, run compiled
-    (:mod:`mfisph.ppe.amg`); the dummy mapping makes A slightly non-symmetric, so plain CG is not
-    safe. ``transpose_restriction``: the hierarchy restricts with P^T (a symmetric
-    V-cycle) instead of a prolongation smoothed with A^T. The hierarchy is rebuilt when
+    ``amg``: smoothed-aggregation AMG (pyamg set-up) preconditioning a Krylov method, run
+    compiled (:mod:`mfisph.ppe.amg`): BiCGSTAB, whose two V-cycles per iteration take the
+    mirrored PPE (its dummy mapping makes A slightly non-symmetric), or with ``cg`` conjugate
+    gradients with one V-cycle per iteration, for the symmetric PPE (``ppe_system =
+    symmetric``), always on the symmetric hierarchy. ``transpose_restriction``: the
+    hierarchy restricts with P^T (a symmetric V-cycle) instead of a prolongation smoothed
+    with A^T. The hierarchy is rebuilt when
     ``step % rebuild_every == 0``, when the matrix size changes, when a solve needs more
     than twice the iterations of the first solve after the
     last rebuild (plus two), or when a stale hierarchy fails to converge; in between, only the
@@ -150,13 +179,15 @@ class PressureSolver:
 
     def __init__(self, method: str = "amg", rtol: float = 1e-6, maxiter: int = 200,
                  rebuild_every: int = 20, strength_theta: float = 0.0,
-                 filtered: bool = False, transpose_restriction: bool = False):
+                 filtered: bool = False, transpose_restriction: bool = False,
+                 cg: bool = False):
         if method not in ("amg", "direct"):
             raise ValueError(f"unknown PPE solver {method!r} (known: amg, direct)")
         self.method = method
         self.theta = strength_theta
         self.filtered = filtered
-        self.transpose_restriction = transpose_restriction
+        self.transpose_restriction = transpose_restriction or cg
+        self.cg = cg
         self.rtol = rtol
         self.maxiter = maxiter
         self.rebuild_every = max(int(rebuild_every), 1)
@@ -171,7 +202,7 @@ class PressureSolver:
         """The solver a :class:`~mfisph.defaults.Numerics` names (``ppe_*`` settings)."""
         return cls(num.ppe_solver, num.ppe_rtol, num.ppe_maxiter, num.ppe_rebuild_every,
                    num.ppe_amg_theta, num.ppe_amg_prolongation == "filtered",
-                   num.ppe_amg_restriction == "transpose")
+                   num.ppe_amg_restriction == "transpose", num.ppe_system == "symmetric")
 
     def rebuild_due(self, step: int) -> bool:
         """Whether the solve of step number ``step`` (0-based) rebuilds on schedule."""
@@ -205,7 +236,7 @@ class PressureSolver:
             stale = (h is None or self.rebuild_due(step) or h.vo[1] != n)
             if not stale:
                 h.refresh(A)
-                p, its, res = h.solve(A, rhs, x0, self.rtol, self.maxiter)
+                p, its, res = h.solve(A, rhs, x0, self.rtol, self.maxiter, self.cg)
                 stale = its < 0
             if stale:
                 self._hierarchy = h = Hierarchy(_matrix(A, n), theta=self.theta,
@@ -213,7 +244,7 @@ class PressureSolver:
                                                 symmetric=self.transpose_restriction)
                 self.rebuilds += 1
                 rebuilt = True
-                p, its, res = h.solve(A, rhs, x0, self.rtol, self.maxiter)
+                p, its, res = h.solve(A, rhs, x0, self.rtol, self.maxiter, self.cg)
                 self._fresh_iterations = its
             elif its > 2 * self._fresh_iterations + 2:
                 self._hierarchy = None  # worn out: rebuild at the next solve

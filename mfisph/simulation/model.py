@@ -228,7 +228,8 @@ class Model:
                                              surface_rows,
                                 CellRows(2.0 * h) if (num.ppe_row_order == "cells"
                                                       and num.ppe_solver == "amg")
-                                else ParticleRows()),
+                                else ParticleRows(),
+                                num.ppe_system == "symmetric"),
                             FLOORS[num.pressure_floor](ps.kind != KIND_DUMMY),
                             PressureGradient(num.pressure_gradient,
                                              renormalise_surface=(

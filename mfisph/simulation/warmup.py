@@ -2,13 +2,14 @@
 
 Every kernel is compiled with ``cache=True``, so a process that finds them in Numba's cache
 loads them in about a second; the first process to need them compiles them: ~34 s on one
-core for a default run (the compiled BiCGSTAB, V-cycle and Gauss-Seidel of :mod:`mfisph.ppe.amg`
+core for a default run (the compiled Krylov solve, V-cycle and Gauss-Seidel of :mod:`mfisph.ppe.amg`
 about half of it, the pair kernels of the step the other half). When a pipeline starts two
 runs at once, both compile everything. :func:`warm_up` compiles one half, so two processes,
 one per half, fill the cache in about the time of the larger half:
 
-- ``"solver"``: the AMG-preconditioned BiCGSTAB on a small Poisson system assembled as the PPE
-  is (:func:`mfisph.ppe.pressure.assemble`'s CSR arrays: int64 indices, float64 values);
+- ``"solver"``: the default solver (AMG-preconditioned BiCGSTAB; CG with ``ppe_system =
+  symmetric``) on a small Poisson system assembled as the PPE is
+  (:func:`mfisph.ppe.pressure.assemble`'s CSR arrays: int64 indices, float64 values);
 - ``"step"``: a few steps of a small two-fluid tank with a free surface and SPS at dx = 0.04,
   every other default, and the PPE solved by SuperLU (``ppe_solver = direct``), which compiles
   every pair kernel of a default step but none of the solver's.

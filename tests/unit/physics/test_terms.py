@@ -618,6 +618,28 @@ def test_ppe_row_order_resolves_from_the_numerics():
     assert isinstance(model(ppe_solver="direct").ppe.row_order, T.ParticleRows)
 
 
+def test_ppe_system_resolves_to_the_matrix_and_the_krylov_method():
+    """``ppe_system = symmetric`` gives every wall row its dummies (the members the assembly
+    adds) and solves with CG on the symmetric hierarchy; ``mirrored`` gives no members and
+    BiCGSTAB. Both run, and the symmetric one resumes bitwise from a checkpoint's state."""
+    mirrored = model(ppe_system="mirrored")
+    assert mirrored.ppe.members.size == 0 and not mirrored.solver.cg
+    opts = {"turbulence": "on", "ppe_system": "symmetric"}
+    a = run(model(**opts), 20)
+    ps = a.particles
+    assert a.solver.cg and a.solver.transpose_restriction
+    assert a.ppe.members.size == np.count_nonzero(ps.kind == KIND_DUMMY)
+    assert np.all(ps.parent[a.ppe.members] >= ps.nfluid)
+    b = model(**opts)
+    for name in ("x", "y", "u", "v", "p", "rho"):
+        getattr(b.particles, name)[:] = getattr(ps, name)
+    b.load_state({k: np.asarray(v) for k, v in a.state_dict().items()})
+    run(a, 3)
+    run(b, 3)
+    for name in ("x", "y", "u", "v", "p"):
+        assert np.array_equal(getattr(a.particles, name), getattr(b.particles, name)), name
+
+
 def _system(m, step):
     """The PPE system at the model's positions, as the step assembles it at ``step``."""
     ps = m.particles

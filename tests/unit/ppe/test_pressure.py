@@ -12,11 +12,11 @@ from mfisph.physics.kernels import KERNELS
 from mfisph.physics.neighbours import find_neighbours
 from mfisph.physics.operators import pair_geometry
 from mfisph.ppe.amg import Hierarchy, smoothed_aggregation
-from mfisph.ppe.pressure import PressureSolver, assemble
+from mfisph.ppe.pressure import PressureSolver, assemble, wall_members
 from mfisph.simulation.model import Model
 
 
-def _system(dx=0.02, source=None, surface_rows=()):
+def _system(dx=0.02, source=None, surface_rows=(), symmetric=False):
     scene = load_scene(SCENES / "lock_exchange.yaml").with_run_options(dx=dx)
     m = Model.from_scene(scene)
     ps = m.particles
@@ -28,7 +28,7 @@ def _system(dx=0.02, source=None, surface_rows=()):
     dirichlet[list(surface_rows)] = True
     ip, ix, data, rhs = assemble(*nb, geom[3], ps.vol, ps.rho, ps.kind, ps.parent, m.ppe.row_of,
                                  dirichlet, src, m.ppe.row_particle.shape[0], m.ppe.row_particle,
-                                 np.zeros(ps.n))
+                                 np.zeros(ps.n), *wall_members(ps, symmetric))
     A = sp.csr_matrix((data, ix, ip), shape=(rhs.shape[0],) * 2)
     return m, A, rhs, dirichlet
 
@@ -51,6 +51,48 @@ def test_csr_rows_sorted_unique_and_laplacian_annihilates_constants():
     assert np.abs(sums[interior]).max() < 1e-9 * A.diagonal().max()
     block = A[interior][:, interior]
     assert abs(block - block.T).max() < 1e-9 * A.diagonal().max()
+
+
+def test_symmetric_system_carries_the_dummies_equations():
+    """``ppe_system = symmetric``: each wall row adds the equations of the dummies that
+    mirror it (the Galerkin form Q^T A Q of P_dummy = P_wall), which makes the matrix
+    symmetric to round-off, where the mirrored one is not; a fluid row with no dummy in its
+    support is the same row in both, and every right-hand side is the same (a dummy adds its
+    pairs to its wall's row, not its source: it holds no fluid)."""
+    m, A, rhs, _ = _system(surface_rows=range(0, 40))
+    _, S, rhs_s, _ = _system(surface_rows=range(0, 40), symmetric=True)
+    scale = abs(A).max()
+    assert abs(A - A.T).max() > 1e-3 * scale
+    assert abs(S - S.T).max() < 1e-14 * scale
+    ps = m.particles
+    off, nbr = find_neighbours(ps.x, ps.y, 2 * m.h)
+    no_dummy = [a for a in range(ps.nfluid)
+                if not np.any(ps.kind[nbr[off[a]:off[a + 1]]] == KIND_DUMMY)]
+    rows = m.ppe.row_of[no_dummy]
+    assert abs(A[rows] - S[rows]).max() == 0.0
+    ptr, _ = wall_members(ps, True)
+    walls = np.flatnonzero(np.diff(ptr) > 0)
+    assert len(walls) > 50
+    wall_rows = m.ppe.row_of[walls]
+    assert abs(A[wall_rows] - S[wall_rows]).max() > 1e-3 * scale  # the dummies' pairs
+    assert np.array_equal(rhs, rhs_s)
+
+
+def test_cg_on_the_symmetric_system_matches_the_direct_solve():
+    """The compiled CG with one V-cycle per iteration (``ppe_system = symmetric``) meets the
+    tolerance on the true residual and agrees with SuperLU, from a cold start and from a warm
+    one with the hierarchy reused; BiCGSTAB on the same matrix gets the same answer."""
+    _, S, rhs, _ = _system(dx=0.01, surface_rows=range(0, 60), symmetric=True)
+    exact = spla.spsolve(S.tocsc(), rhs)
+    cg = PressureSolver("amg", rtol=1e-8, strength_theta=0.1, filtered=True, cg=True)
+    sol = cg.solve_matrix(S, rhs, 0)
+    assert sol.residual <= 1e-8 and sol.iterations > 0
+    assert np.abs(sol.p - exact).max() < 1e-6 * np.abs(exact).max()
+    again = cg.solve_matrix(S, rhs * 1.001, 1)  # warm start, the same hierarchy
+    assert not again.rebuilt and again.iterations < sol.iterations
+    bicg = PressureSolver("amg", rtol=1e-8, strength_theta=0.1, filtered=True,
+                          transpose_restriction=True).solve_matrix(S, rhs, 0)
+    assert np.abs(bicg.p - exact).max() < 1e-6 * np.abs(exact).max()
 
 
 def test_dirichlet_rows_hold_zero_and_decouple():
