@@ -243,6 +243,16 @@ def _dot(a, b):
 
 
 @njit(cache=True, parallel=True)
+def _residual(ip, ix, dat, b, x, r):
+    """r = b - A x for the CSR matrix (ip, ix, dat), in place; returns ||r||."""
+    n = b.shape[0]
+    _spmv(ip, ix, dat, x, r, 0, 0, n)
+    for i in prange(n):
+        r[i] = b[i] - r[i]
+    return np.sqrt(_dot(r, r))
+
+
+@njit(cache=True, parallel=True)
 def _bicgstab(ip, ix, dat, b, x, rtol, maxiter, h):
     """Right-preconditioned BiCGSTAB for the CSR matrix (ip, ix, dat), one V-cycle of the
     hierarchy ``h`` (:class:`Levels`) per preconditioner application; x is the initial guess
@@ -275,13 +285,11 @@ def _bicgstab(ip, ix, dat, b, x, rtol, maxiter, h):
     while it < maxiter:
         if restart:
             # (re)start from the true residual: the recurrence for r drifts from b - A x
-            _spmv(ip, ix, dat, x, r, 0, 0, n)
+            rnorm = _residual(ip, ix, dat, b, x, r)
             for i in prange(n):
-                r[i] = b[i] - r[i]
                 r0[i] = r[i]
                 p[i] = 0.0
                 v[i] = 0.0
-            rnorm = np.sqrt(_dot(r, r))
             if rnorm <= rtol * bnorm:
                 return it, rnorm / bnorm
             rho = alpha = omega = 1.0
@@ -318,10 +326,7 @@ def _bicgstab(ip, ix, dat, b, x, rtol, maxiter, h):
             r[i] = s[i] - omega * t[i]
         if np.sqrt(_dot(r, r)) <= rtol * bnorm or omega == 0.0:
             restart = True
-    _spmv(ip, ix, dat, x, r, 0, 0, n)
-    for i in prange(n):
-        r[i] = b[i] - r[i]
-    rnorm = np.sqrt(_dot(r, r))
+    rnorm = _residual(ip, ix, dat, b, x, r)
     return (it if rnorm <= rtol * bnorm else -1), rnorm / bnorm
 
 
@@ -354,11 +359,9 @@ def _pcg(ip, ix, dat, b, x, rtol, maxiter, h):
     it = 0
     while it < maxiter:
         if restart:
-            _spmv(ip, ix, dat, x, r, 0, 0, n)
-            for i in prange(n):
-                r[i] = b[i] - r[i]
-            if np.sqrt(_dot(r, r)) <= rtol * bnorm:
-                return it, np.sqrt(_dot(r, r)) / bnorm
+            rnorm = _residual(ip, ix, dat, b, x, r)
+            if rnorm <= rtol * bnorm:
+                return it, rnorm / bnorm
             _vcycle(h, r, z, w)
             rz = _dot(r, z)
             for i in prange(n):
@@ -383,10 +386,7 @@ def _pcg(ip, ix, dat, b, x, rtol, maxiter, h):
         rz = rz1
         for i in prange(n):
             p[i] = z[i] + beta * p[i]
-    _spmv(ip, ix, dat, x, r, 0, 0, n)
-    for i in prange(n):
-        r[i] = b[i] - r[i]
-    rnorm = np.sqrt(_dot(r, r))
+    rnorm = _residual(ip, ix, dat, b, x, r)
     return (it if rnorm <= rtol * bnorm else -1), rnorm / bnorm
 
 
