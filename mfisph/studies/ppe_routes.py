@@ -9,12 +9,10 @@ on a sequence of captured PPE systems against the routes issue 10 asks about:
 ``bicgstab_amg_full`` (or ``_filtered``), ``bicgstab_amg_adjoint`` (or ``_transpose``)
     the same with the other prolongation smoothing (``ppe_amg_prolongation``), and with the
     other restriction (``ppe_amg_restriction``);
-``bicgstab_amg_py`` / ``cg_amg_symmetric``
-    the same V-cycle driven by SciPy's BiCGSTAB on today's matrix, and by SciPy's CG on the
-    *symmetric* PPE in which each wall row also carries the equations of the dummies that
-    mirror it (the Galerkin elimination Q^T V A Q of the constraint P_dummy = P_wall, with
-    a symmetric hierarchy): one V-cycle per iteration. Both Python-driven, so the two
-    compare like for like (the Python overhead is ~0.1 ms of a ~1.5 ms iteration);
+``cg_amg_symmetric``
+    the compiled CG with one V-cycle of the symmetric hierarchy per iteration on the
+    *symmetric* PPE of the same step, as ``ppe_system = symmetric`` assembles it (each wall
+    row also carries the pairs of the dummies that mirror it);
 ``bicgstab_lu_stale``
     SuperLU of the first system of the block as the preconditioner of BiCGSTAB for the
     following ones (a sparse factorisation every k steps);
@@ -22,11 +20,8 @@ on a sequence of captured PPE systems against the routes issue 10 asks about:
     the production solver started from 2 p(n-1) - p(n-2) instead of p(n-1).
 
 Every route is judged on the true relative residual ||b - A p|| / ||b|| <= ``rtol``; the
-captured systems are the run's, so the iteration counts are the run's too. The symmetric
-form is defined with P = 0 held on the free surface (identity rows), so the bench captures
-its systems with ``free_surface_pressure = dirichlet`` and the ``force_factor`` those rows
-need, 0.1 (:data:`DIRICHLET`); the extrapolated surface rows (the default) change ~1 % of
-the rows.
+captured systems are the run's (the scene's own numerics), so the iteration counts are the
+run's too.
 """
 
 from __future__ import annotations
@@ -37,23 +32,21 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from mfisph.case.particles import KIND_DUMMY
 from mfisph.defaults import Numerics
 from mfisph.io.tables import write_rows
-
-DIRICHLET = {"free_surface_pressure": "dirichlet", "force_factor": 0.1}
-"""The numerics the bench captures its systems with: the symmetric form needs P = 0 rows."""
 
 
 def capture(scene_path, dx, t_capture, n_systems, turbulence="on", numerics=None):
     """Run the scene (with the ``numerics`` overrides, a dict) to ``t_capture`` (s) and record
     ``n_systems`` PPE systems from the next scheduled hierarchy rebuild on:
-    a list of dicts with the CSR system as assembled, the solver's warm start and what the
-    symmetric form needs (neighbour list, pair coefficients, densities, Dirichlet flags,
-    source). Returns (systems, model)."""
+    a list of dicts with the CSR system as assembled, the same step's symmetric form
+    (``ppe_system = symmetric``'s assembly of the same pairs, flags and source) and the
+    solver's warm start. Returns (systems, model)."""
     import dataclasses
 
     from mfisph.case.scene import load_scene
+    from mfisph.ppe.pressure import assemble as assemble_rows
+    from mfisph.ppe.pressure import wall_members
     from mfisph.simulation.model import Model
 
     scene = load_scene(scene_path).with_run_options(dx=dx, turbulence=turbulence)
@@ -64,21 +57,22 @@ def capture(scene_path, dx, t_capture, n_systems, turbulence="on", numerics=None
     t = [0.0]
     assemble = model.ppe.assemble
 
+    members = wall_members(model.particles, True)
+
     def recording(ps, nb, geom, surface, source, step):
         system = assemble(ps, nb, geom, surface, source, step)
         # from a scheduled rebuild on, as the run's hierarchy sees them (the rows keep
         # their numbering until the next one: ``ppe_row_order``)
         if systems or (t[0] >= t_capture and model.ppe.solver.rebuild_due(step)):
             if len(systems) < n_systems:
-                guess = model.ppe.solver.guess
-                systems.append({"csr": tuple(a.copy() for a in system),
-                                "guess": None if guess is None else guess.copy(),
-                                "offsets": nb[0].copy(), "nbr": nb[1].copy(),
-                                "dwr": geom[3].copy(), "rho": ps.rho.copy(),
-                                "surface": surface.copy(), "source": source.copy(),
-                                "row_of": model.ppe.row_of.copy(),
-                                "dirichlet_surface": model.numerics.free_surface_pressure
-                                == "dirichlet"})
+                ppe = model.ppe
+                dirichlet, extra = ppe.surface_rows.rows(ps, nb, geom, surface)
+                sym = assemble_rows(*nb, geom[3], ps.vol, ps.rho, ps.kind, ps.parent,
+                                    ppe.row_of, dirichlet, source, ppe.row_particle.shape[0],
+                                    ppe.row_particle, extra, *members)
+                guess = ppe.solver.guess
+                systems.append({"csr": tuple(a.copy() for a in system), "sym_csr": sym,
+                                "guess": None if guess is None else guess.copy()})
         return system
 
     model.ppe.assemble = recording
@@ -96,60 +90,8 @@ def csr(system):
     return sp.csr_matrix((data, indices, indptr), shape=(n, n)), rhs
 
 
-def symmetric_system(rec, ps, row_of):
-    """The Galerkin form of the captured PPE: Q^T V A Q p = Q^T V s with A the eq-12
-    Laplacian over every particle (dummies as unknowns of their own), V the particle volumes
-    and Q the map from the PPE's unknowns (fluid and wall particles) to particles (a dummy
-    takes its wall parent's row). Rows of Dirichlet particles become identity rows with
-    their columns dropped, as in :func:`mfisph.ppe.pressure.assemble`. Symmetric to
-    round-off; the same P = 0 rows and the same fluid rows (times V) as today's matrix.
-    Defined with P = 0 on the free surface only (``free_surface_pressure = dirichlet``)."""
-    if not rec.get("dirichlet_surface", True):
-        raise ValueError("the symmetric PPE form needs P = 0 surface rows: capture the systems "
-                         "with free_surface_pressure = dirichlet (ppe_routes.DIRICHLET)")
-    offsets, nbr, dwr, rho = rec["offsets"], rec["nbr"], rec["dwr"], rec["rho"]
-    n = ps.n
-    a = np.repeat(np.arange(n), np.diff(offsets))
-    c = -(ps.vol[a] * ps.vol[nbr]) * 4.0 / (rho[a] + rho[nbr]) * dwr  # > 0 for close pairs
-    owner = np.where(ps.kind == KIND_DUMMY, ps.parent, np.arange(n))
-    ra, rb = row_of[owner[a]], row_of[owner[nbr]]
-    nrows = int(row_of.max()) + 1
-    keep = (ra >= 0) & (rb >= 0) & (ra != rb)
-    ra, rb, c = ra[keep], rb[keep], c[keep]
-    off = sp.coo_matrix((-c, (ra, rb)), shape=(nrows, nrows)).tocsr()
-    diag = np.bincount(ra, weights=c, minlength=nrows)
-    fixed = np.zeros(nrows, dtype=bool)
-    rows = row_of >= 0
-    fixed[row_of[rows]] = rec["surface"][rows]
-    free = sp.diags((~fixed).astype(float))
-    G = (free @ off @ free + sp.diags(np.where(diag > 0.0, diag, 1.0))).tocsr()
-    G.sort_indices()
-    member = row_of[owner]
-    rhs = -np.bincount(member[member >= 0], weights=(ps.vol * rec["source"])[member >= 0],
-                       minlength=nrows)
-    rhs[fixed] = 0.0
-    return G, rhs
-
-
 def _true_residual(A, b, x):
     return float(np.linalg.norm(b - A @ x) / np.linalg.norm(b))
-
-
-def _vcycle_operator(h):
-    """One V-cycle of the hierarchy ``h`` as a SciPy preconditioner."""
-    from mfisph.ppe.amg import Work, _vcycle
-
-    levels = h.levels()
-    tot = int(h.vo[-1])
-    work = Work(np.zeros(tot), np.zeros(tot), np.zeros(tot), np.zeros(tot))
-    n = int(h.vo[1])
-
-    def apply(b):
-        out = np.empty(n)
-        _vcycle(levels, np.ascontiguousarray(b, dtype=np.float64), out, work)
-        return out
-
-    return spla.LinearOperator((n, n), matvec=apply)
 
 
 def _krylov(method, A, b, x0, M, rtol, maxiter):
@@ -243,20 +185,19 @@ def compare(plain, sym, x_first, theta, rtol, maxiter=200, filtered=True, transp
                + ("filtered" if filt else "full") + " prolongation smoothing, restriction "
                + ("P^T" if trans else "the smoothed adjoint"))
 
-    # like-for-like Python-driven Krylov: BiCGSTAB on today's matrix, CG on the symmetric one
-    for route, matrices, method, symmetric in (
-            ("bicgstab_amg_py", plain, spla.bicgstab, False),
-            ("cg_amg_symmetric", sym, spla.cg, True)):
-        h, setup = timed(lambda m=matrices, sym_=symmetric:
-                         Hierarchy(m[0][0], theta=theta, symmetric=sym_, filtered=filtered))
+    # CG on the symmetric form of the same steps, one V-cycle of the symmetric hierarchy
+    h, setup = timed(lambda: Hierarchy(sym[0][0], theta=theta, symmetric=True,
+                                       filtered=filtered))
 
-        def amg(k, A, b, hist, h=h, method=method):
-            if k:
-                h.refresh(A)
-            return _krylov(method, A, b, hist[-1], _vcycle_operator(h), rtol, maxiter)
+    def cg(k, A, b, hist, h=h):
+        if k:
+            h.refresh(A)
+        x, n_it, _ = h.solve(A, b, hist[-1], rtol, maxiter, cg=True)
+        return x, n_it, _true_residual(A, b, x), n_it
 
-        record(route, "symmetric (Galerkin wall rows)" if symmetric else "mirrored dummies",
-               setup, _sequence(matrices, x_first, amg), "SciPy-driven, same compiled V-cycle")
+    record("cg_amg_symmetric", "symmetric (wall rows carry their dummies' pairs)", setup,
+           _sequence(sym, x_first, cg), "compiled, 1 V-cycle per iteration, "
+           + ("filtered" if filtered else "full") + " prolongation smoothing, restriction P^T")
 
     # a sparse factorisation of the first system, reused as the preconditioner
     lu, setup = timed(lambda: spla.splu(plain[0][0].tocsc()))
@@ -379,9 +320,9 @@ def ppe_routes(scene_path, out_csv, dx=0.005, t_capture=0.5, n_systems=20, repea
     # one BLAS thread, as a run has: idle OpenBLAS threads spinning beside Numba's doubled
     # the cost of every route on 2 cores
     with threadpool_limits(limits=1, user_api="blas"):
-        systems, model = capture(scene_path, dx, t_capture, n_systems, numerics=DIRICHLET)
+        systems, model = capture(scene_path, dx, t_capture, n_systems)
         plain = [csr(r["csr"]) for r in systems]
-        sym = [symmetric_system(r, model.particles, r["row_of"]) for r in systems]
+        sym = [csr(r["sym_csr"]) for r in systems]
         x_first = systems[0]["guess"]
         if x_first is None:
             x_first = np.zeros(plain[0][1].shape[0])

@@ -1,81 +1,57 @@
-"""The PPE solver comparison: the symmetric (Galerkin) form it times, and every route's answer."""
+"""The PPE solver comparison: the symmetric form it times, and every route's answer."""
 
 import numpy as np
 import scipy.sparse.linalg as spla
 from conftest import SCENES
 
-from mfisph.case.particles import KIND_DUMMY, KIND_WALL
-from mfisph.ppe.amg import Hierarchy
+from mfisph.case.particles import KIND_DUMMY
+from mfisph.ppe.pressure import PressureSolver
 from mfisph.studies import ppe_routes as pr
 
 
 def _captured(n=3):
-    return pr.capture(SCENES / "lock_exchange.yaml", 0.04, 0.05, n, turbulence="off",
-                      numerics=pr.DIRICHLET)
+    return pr.capture(SCENES / "lock_exchange.yaml", 0.04, 0.05, n, turbulence="off")
 
 
-def test_symmetric_form_is_symmetric_and_keeps_the_fluid_rows():
-    """Q^T V A Q is symmetric; a fluid row whose support holds no dummy is today's row
-    times the particle volume (the Galerkin sum only changes the wall rows); P = 0 rows stay
-    identity rows; interior rows annihilate a constant pressure."""
+def test_the_captured_symmetric_form_is_the_same_steps_equation():
+    """The captured symmetric system is symmetric where the assembled one is not, with the
+    same right-hand side and the same rows wherever no dummy is in a fluid particle's
+    support: only the wall rows differ (``ppe_system = symmetric``)."""
     systems, model = _captured(1)
-    ps, row_of = model.particles, model.ppe.row_of
-    rec = systems[0]
-    A, b = pr.csr(rec["csr"])
-    G, g = pr.symmetric_system(rec, ps, row_of)
-    assert abs(G - G.T).max() < 1e-12 * abs(G).max()
-    assert abs(A - A.T).max() > 1e-6 * abs(A).max()  # today's matrix is not symmetric
-    offsets, nbr = rec["offsets"], rec["nbr"]
-    vol = ps.vol[0]
-    checked = 0
-    for a in range(ps.nfluid):
-        nb = nbr[offsets[a]:offsets[a + 1]]
-        if rec["surface"][a] or np.any(ps.kind[nb] == KIND_DUMMY):
-            continue
-        r = row_of[a]
-        np.testing.assert_allclose(G[r].toarray(), vol * A[r].toarray(), rtol=1e-12,
-                                   atol=1e-12 * abs(G).max())
-        np.testing.assert_allclose(g[r], vol * b[r], rtol=1e-12)
-        checked += 1
-    assert checked > 50
-    fixed = row_of[np.flatnonzero(rec["surface"] & (ps.kind != KIND_DUMMY))]
-    assert fixed.size > 0
-    for r in fixed:
-        assert G[r].nnz == 1 and g[r] == 0.0
-    # rows (wall rows with their dummies included) with no P = 0 particle in any member's
-    # support: a constant pressure has no Laplacian
-    owner = np.where(ps.kind == KIND_DUMMY, ps.parent, np.arange(ps.n))
-    pair_a = owner[np.repeat(np.arange(ps.n), np.diff(offsets))]
-    pair_b = owner[nbr]
-    near_fixed = np.unique(row_of[pair_a[rec["surface"][pair_b]]])
-    interior = np.setdiff1d(np.arange(G.shape[0]), np.union1d(fixed, near_fixed))
-    walls = row_of[np.flatnonzero(ps.kind == KIND_WALL)]
-    assert np.intersect1d(interior, walls).size > 20
-    sums = np.asarray(G[interior].sum(axis=1)).ravel()
-    assert np.abs(sums).max() < 1e-9 * G.diagonal().max()
+    ps = model.particles
+    A, b = pr.csr(systems[0]["csr"])
+    S, s = pr.csr(systems[0]["sym_csr"])
+    assert abs(S - S.T).max() < 1e-14 * abs(S).max()
+    assert abs(A - A.T).max() > 1e-6 * abs(A).max()
+    assert np.array_equal(b, s)
+    nb, _ = model.locate("neighbours")
+    offsets, nbr = nb
+    rows = [model.ppe.row_of[a] for a in range(ps.nfluid)
+            if not np.any(ps.kind[nbr[offsets[a]:offsets[a + 1]]] == KIND_DUMMY)]
+    assert len(rows) > 50
+    assert abs(A[rows] - S[rows]).max() < 1e-9 * abs(A).max()
 
 
 def test_every_route_reaches_the_direct_solution():
-    """Each route meets the true-residual tolerance on every captured system, and CG on the
-    symmetric form and BiCGSTAB on today's matrix agree with SuperLU on their own systems."""
+    """Each route meets the true-residual tolerance on every captured system, and the
+    compiled CG on the symmetric form agrees with SuperLU on its own system."""
     systems, model = _captured(3)
     plain = [pr.csr(r["csr"]) for r in systems]
-    sym = [pr.symmetric_system(r, model.particles, model.ppe.row_of) for r in systems]
+    sym = [pr.csr(r["sym_csr"]) for r in systems]
     rows = pr.compare(plain, sym, systems[0]["guess"], model.numerics.ppe_amg_theta,
                       rtol=1e-8)
     assert {r["route"] for r in rows} == {"bicgstab_amg", "bicgstab_amg_extrapolated",
                                          "bicgstab_amg_full", "bicgstab_amg_adjoint",
-                                         "bicgstab_amg_py", "cg_amg_symmetric",
-                                         "bicgstab_lu_stale"}
+                                         "cg_amg_symmetric", "bicgstab_lu_stale"}
     for r in rows:
         assert r["worst_true_residual"] <= 1e-7, r
         assert r["iterations_per_solve"] > 0
-    G, g = pr.symmetric_system(systems[-1], model.particles, model.ppe.row_of)
-    vcycle = pr._vcycle_operator(Hierarchy(G, theta=0.1, symmetric=True))
-    x, its, res, _ = pr._krylov(spla.cg, G, g, np.zeros_like(g), vcycle, 1e-10, 200)
-    direct = spla.spsolve(G.tocsc(), g)
-    assert res <= 1e-10
-    np.testing.assert_allclose(x, direct, rtol=0, atol=1e-7 * np.abs(direct).max())
+    S, s = sym[-1]
+    sol = PressureSolver("amg", rtol=1e-10, strength_theta=0.1, filtered=True,
+                         cg=True).solve_matrix(S, s, 0)
+    direct = spla.spsolve(S.tocsc(), s)
+    assert sol.residual <= 1e-10
+    np.testing.assert_allclose(sol.p, direct, rtol=0, atol=1e-7 * np.abs(direct).max())
 
 
 def test_amg_settings_all_converge_and_filtering_narrows_the_coarse_levels():
@@ -98,13 +74,3 @@ def test_amg_settings_all_converge_and_filtering_narrows_the_coarse_levels():
         assert r["fine_products_per_solve"] >= 8 * r["iterations_per_solve"]
     assert (rows["production (filtered)"]["operator_complexity"]
             <= rows["full prolongation smoothing"]["operator_complexity"])
-
-
-def test_symmetric_form_refuses_extrapolated_surface_rows():
-    """The Galerkin form keeps P = 0 identity rows; systems with the extrapolated surface rows
-    (the default) have none, so it says so instead of returning another discretisation."""
-    import pytest
-
-    systems, model = pr.capture(SCENES / "lock_exchange.yaml", 0.04, 0.05, 1, turbulence="off")
-    with pytest.raises(ValueError, match="free_surface_pressure = dirichlet"):
-        pr.symmetric_system(systems[0], model.particles, systems[0]["row_of"])
