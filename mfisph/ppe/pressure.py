@@ -56,10 +56,11 @@ def assemble(offsets, nbr, dwr, vol, rho, kind, parent, row_of, dirichlet, sourc
     (:class:`~mfisph.physics.terms.ExtrapolatedSurface`). The row of particle a also carries
     the pairs of the particles ``members[member_ptr[a]:member_ptr[a + 1]]`` (the dummies
     that mirror a wall particle, ``ppe_system = symmetric``; none with ``mirrored``), not
-    their sources: a dummy holds no fluid, so nothing compresses there. Returns (indptr,
-    indices, data, rhs) with sorted, duplicate-free columns in every row (dummies of one wall
-    particle are merged into its column), ready for ``scipy.sparse.csr_matrix`` without
-    conversion. Sign convention: the matrix is the negative Laplacian, so it has a positive
+    their sources: a dummy holds no fluid, so nothing compresses there; as every particle has
+    the same volume dx^2, the pair coefficients are symmetric and so is that matrix. Returns
+    (indptr, indices, data, rhs) with sorted, duplicate-free columns in every row (dummies of
+    one wall particle are merged into its column), ready for ``scipy.sparse.csr_matrix``
+    without conversion. Sign convention: the matrix is the negative Laplacian, so it has a positive
     diagonal and compression gives a positive pressure.
     """
     bound = np.empty(nrows + 1, dtype=np.int64)
@@ -91,7 +92,7 @@ def assemble(offsets, nbr, dwr, vol, rho, kind, parent, row_of, dirichlet, sourc
                 diag += c
                 q = parent[b] if kind[b] == KIND_DUMMY else b
                 target = row_of[q]
-                if target == r:  # a dummy mirroring this very wall particle: P_d - P_a = 0
+                if target == r:  # a pair inside this wall particle's column: P_d - P_a = 0
                     diag -= c
                     continue
                 if target < 0 or fixed or dirichlet[q]:
