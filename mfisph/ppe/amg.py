@@ -252,6 +252,19 @@ def _residual(ip, ix, dat, b, x, r):
     return np.sqrt(_dot(r, r))
 
 
+@njit(cache=True)
+def _krylov_start(h, b, x):
+    """The V-cycle's scratch for the hierarchy ``h`` and ||b||; x set to 0 where b = 0 (the
+    solution, with no iteration)."""
+    tot = h.vo[h.vo.shape[0] - 1]
+    w = Work(np.zeros(tot), np.zeros(tot), np.zeros(tot), np.zeros(tot))
+    bnorm = np.sqrt(_dot(b, b))
+    if bnorm == 0.0:
+        for i in range(b.shape[0]):
+            x[i] = 0.0
+    return w, bnorm
+
+
 @njit(cache=True, parallel=True)
 def _bicgstab(ip, ix, dat, b, x, rtol, maxiter, h):
     """Right-preconditioned BiCGSTAB for the CSR matrix (ip, ix, dat), one V-cycle of the
@@ -264,14 +277,10 @@ def _bicgstab(ip, ix, dat, b, x, rtol, maxiter, h):
     ``maxiter`` was reached without meeting ``rtol``.
     """
     n = b.shape[0]
-    tot = h.vo[h.vo.shape[0] - 1]
-    w = Work(np.zeros(tot), np.zeros(tot), np.zeros(tot), np.zeros(tot))
-    r = np.empty(n)
-    bnorm = np.sqrt(_dot(b, b))
+    w, bnorm = _krylov_start(h, b, x)
     if bnorm == 0.0:
-        for i in range(n):
-            x[i] = 0.0
         return 0, 0.0
+    r = np.empty(n)
     r0 = np.empty(n)
     p = np.zeros(n)
     v = np.zeros(n)
@@ -343,12 +352,8 @@ def _pcg(ip, ix, dat, b, x, rtol, maxiter, h):
     ``maxiter`` was reached without meeting ``rtol``.
     """
     n = b.shape[0]
-    tot = h.vo[h.vo.shape[0] - 1]
-    w = Work(np.zeros(tot), np.zeros(tot), np.zeros(tot), np.zeros(tot))
-    bnorm = np.sqrt(_dot(b, b))
+    w, bnorm = _krylov_start(h, b, x)
     if bnorm == 0.0:
-        for i in range(n):
-            x[i] = 0.0
         return 0, 0.0
     r = np.empty(n)
     z = np.empty(n)
