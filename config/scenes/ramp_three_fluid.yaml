@@ -18,7 +18,8 @@
 #   reports 9050 here (0.1 % more) (the staircase ramp holds a few more nodes than the exact triangle).
 # - The ramp is a lattice staircase of step dx, like every wall in mfisph; its 45 degree face
 #   runs through the first fluid row, and the wall guard works on the staircase (the solid
-#   lattice cells), not on the exact polygon (which made the dx = 0.01 run diverge).
+#   lattice cells) with its tips cut at the line halfway between the wall row and that fluid
+#   row, not on the exact polygon (which made the dx = 0.01 run diverge).
 # - The side walls stand 0.4 m above the water: at dx = 0.02 a splash particle at the left
 #   wall rose 0.15 m at t = 3.34 s and left a tank whose walls stopped at 0.65 m.
 name: ramp_three_fluid

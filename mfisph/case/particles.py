@@ -14,7 +14,7 @@ wall particle (their ``parent``).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from enum import IntEnum
 
 import numpy as np
@@ -205,23 +205,61 @@ def solid_layers(numerics, dx) -> int:
 class SolidCells:
     """Which dx x dx lattice cells are solid: cell (i, j) spans [x0 + i dx, x0 + (i+1) dx) x
     [y0 + j dx, ...) around lattice node ((i + 1/2) dx, (j + 1/2) dx), solid when that node
-    lies strictly inside a wall. The union of solid cells is the wall as the particles see
-    it: flat walls exactly, a slope as its lattice staircase, with every face dx/2 from the
-    nearest fluid and wall rows."""
+    lies strictly inside a wall. The union of solid cells, with the staircase's convex tips
+    cut off, is the wall as the particles see it: flat walls exactly, with every face dx/2
+    from the nearest fluid and wall rows; a 45 degree slope between its wall row and the
+    line halfway to its first fluid row.
+
+    A tip is the outer corner of a solid cell whose two neighbours on that side (in x and in
+    y) are not solid. Every cell of a 45 degree staircase has one, and the tips lie on the
+    line of the first fluid row (on the ramp at dx = 0.01, x + y = 0.75 m; the wall row is
+    x + y = 0.74 m, dx/sqrt 2 away), so the plain staircase reached into that row, between
+    its nodes, and a particle there that moved a hair towards the slope was inside the wall.
+    The tip's quadrant keeps only |x'| + |y'| <= dx/2 (x', y' from the node, the halfway
+    line); between two wall cells, where they meet at a corner on the wall row, the face
+    stays the staircase's. Flat walls and the tank's inner corners have no tips.
+    """
 
     x0: float
     y0: float
     dx: float
     solid: np.ndarray  # (nx, ny) bool
+    tips: np.ndarray = field(init=False, repr=False)  # (nx, ny, 4) bool, see _TIP_QUADRANTS
+
+    def __post_init__(self):
+        self.tips = _convex_tips(self.solid)
 
     def contains(self, x, y):
-        i = np.floor((x - self.x0) / self.dx).astype(np.int64)
-        j = np.floor((y - self.y0) / self.dx).astype(np.int64)
+        fx = (np.asarray(x, dtype=float) - self.x0) / self.dx
+        fy = (np.asarray(y, dtype=float) - self.y0) / self.dx
+        i = np.floor(fx).astype(np.int64)
+        j = np.floor(fy).astype(np.int64)
         nx, ny = self.solid.shape
         inside = (i >= 0) & (i < nx) & (j >= 0) & (j < ny)
-        out = np.zeros(x.shape, dtype=bool)
-        out[inside] = self.solid[i[inside], j[inside]]
+        out = np.zeros(fx.shape, dtype=bool)
+        i, j = i[inside], j[inside]
+        lx = fx[inside] - i - 0.5  # from the node, in dx
+        ly = fy[inside] - j - 0.5
+        quadrant = 2 * (ly >= 0.0) + (lx >= 0.0)
+        cut = self.tips[i, j, quadrant] & (np.abs(lx) + np.abs(ly) > 0.5)
+        out[inside] = self.solid[i, j] & ~cut
         return out
+
+
+_TIP_QUADRANTS = ((-1, -1), (1, -1), (-1, 1), (1, 1))
+"""The (x, y) side of each quadrant index 2 (y' >= 0) + (x' >= 0) of :attr:`SolidCells.tips`."""
+
+
+def _convex_tips(solid):
+    """(nx, ny, 4) bool: quadrant q of solid cell (i, j) is a convex tip when its neighbours
+    on that side in x and in y are both not solid (off the grid counts as not solid)."""
+    s = np.pad(solid, 1, constant_values=False)
+    open_x = {-1: ~s[:-2, 1:-1], 1: ~s[2:, 1:-1]}
+    open_y = {-1: ~s[1:-1, :-2], 1: ~s[1:-1, 2:]}
+    tips = np.zeros(solid.shape + (4,), dtype=bool)
+    for q, (sx, sy) in enumerate(_TIP_QUADRANTS):
+        tips[..., q] = solid & open_x[sx] & open_y[sy]
+    return tips
 
 
 def _tank_nodes(scene, dx: float):

@@ -806,9 +806,10 @@ class WallGuard:
 
     A safety net, not part of the paper's scheme: the wall pressure should keep fluid out,
     and does almost always; when a particle does enter a solid lattice cell
-    (:class:`~mfisph.case.particles.SolidCells`: the wall as its particles make it, so a slope is
-    its staircase, whose faces lie dx/2 from the fluid rows), the coordinate that took it in
-    goes back to its start-of-step value and that velocity component to zero -- an inelastic
+    (:class:`~mfisph.case.particles.SolidCells`: the wall as its particles make it, so a slope
+    is its staircase with the tips that reach the first fluid row cut off), the coordinate
+    that took it in goes back to its start-of-step value and that velocity component to zero
+    -- an inelastic
     collision with the face it crossed, free slip along it, as the walls are (``wall_slip``)
     -- and the event is counted in ``corrections`` (output attribute ``n_wall_corrections``).
     Where either coordinate alone would have taken it in (a corner), both go back and the
