@@ -543,11 +543,20 @@ class Numerics:
         their fluid neighbours' velocity with its normal component (about the wall's
         geometric normal) reversed (no shear, no wall strain); ``"no_slip"`` minus that
         mean, u = 0 on the wall face (Adami, Hu & Adams 2012). The pressure step always sees
-        the walls at rest. Default ``"at_rest"``: ``"free"`` takes the SPS strain off the
-        walls (lock exchange dx = 0.01 at 1.08 s: nu_t/nu next to the walls median 1.6
-        against 4.6, peak 20 against 30) with the front, energy, dam break and waves within
-        their spread, but at dx = 0.02 the current's run-up on the dry end wall fires the wall
-        guard 106 times (1) (``docs/numerics.md``).
+        the walls at rest. Default ``"free"``: the flows of the paper are at Re ~ 1e5 with
+        walls no run resolves, so a wall should exert no shear and add no strain to the SPS
+        closure. The whole set of sweeps (``snakemake -j2 all stress validate gallery spread
+        budget surface`` from emptied result folders, free against at rest): lock exchange
+        -8.2 / -3.8 / -0.3 % at dx = 0.02 / 0.01 / 0.005 (-8.2 / -2.3 / +0.3 %), the spread's
+        medians -9.1 / -3.2 / -0.2 % (-7.8 / -2.2 / -0.6 %), under the lid -11.8 / -0.5 / +1.9
+        % with a range at dx = 0.01 of 1.8 points (6.5), no energy gain in any run, the wall
+        guard 13 / 11 / 22 times (11 / 28 / 28); nu_t at 1.08 s (dx = 0.01) peaks in the flow,
+        26.5 nu at x = 0.26 m, instead of on the end wall (33.5 nu at x = 0.001 m), its median
+        within 2 cm of a wall 1.5 nu (4.1); the energy budget to 1 s changes by -7.7 / -3.0 / -0.6 %
+        of the released PE (-8.3 / -5.1 / -1.5 %), the internal seiche damps 15.3 / 8.5 % per
+        half period at dx = 0.01 / 0.005 (17.8 / 9.0), the standing wave and the dam break as
+        before, the ramp's wall guard 141 times (158), its intrusion 0.269 m/s (0.273), the
+        20 s stratified tank's fastest particle at the end 0.035 m/s (0.047) (``docs/results.md``).
     shifting : float
         Particle-shifting coefficient A of Lind et al. (2012), dr = -A h |u|_max dt grad C, with
         the normal component removed at the free surface and at fluid-fluid interfaces, the
@@ -613,7 +622,7 @@ class Numerics:
     compression_only: bool = True
     pressure_floor: str = "near_surface"
     wall_guard: bool = True
-    wall_slip: str = "at_rest"
+    wall_slip: str = "free"
     shifting: float = 0.0
     c_i: float = 0.0066
     initial_jitter: float = 0.0

@@ -229,21 +229,38 @@ class SolidCells:
     def __post_init__(self):
         self.tips = _convex_tips(self.solid)
 
-    def contains(self, x, y):
+    def _locate(self, x, y):
+        """(on the grid, i, j, x', y', quadrant) of each point: its cell and its offset
+        from the cell's node in units of dx, for the points on the grid."""
         fx = (np.asarray(x, dtype=float) - self.x0) / self.dx
         fy = (np.asarray(y, dtype=float) - self.y0) / self.dx
         i = np.floor(fx).astype(np.int64)
         j = np.floor(fy).astype(np.int64)
         nx, ny = self.solid.shape
-        inside = (i >= 0) & (i < nx) & (j >= 0) & (j < ny)
-        out = np.zeros(fx.shape, dtype=bool)
-        i, j = i[inside], j[inside]
-        lx = fx[inside] - i - 0.5  # from the node, in dx
-        ly = fy[inside] - j - 0.5
-        quadrant = 2 * (ly >= 0.0) + (lx >= 0.0)
+        on = (i >= 0) & (i < nx) & (j >= 0) & (j < ny)
+        i, j = i[on], j[on]
+        lx = fx[on] - i - 0.5
+        ly = fy[on] - j - 0.5
+        return on, i, j, lx, ly, 2 * (ly >= 0.0) + (lx >= 0.0)
+
+    def contains(self, x, y):
+        on, i, j, lx, ly, quadrant = self._locate(x, y)
+        out = np.zeros(on.shape, dtype=bool)
         cut = self.tips[i, j, quadrant] & (np.abs(lx) + np.abs(ly) > 0.5)
-        out[inside] = self.solid[i, j] & ~cut
+        out[on] = self.solid[i, j] & ~cut
         return out
+
+    def tip_normal(self, x, y):
+        """The outward unit normal (nx, ny) of the cut face of the tip quadrant each point
+        lies in (0, 0 for a point in no tip quadrant of a solid cell)."""
+        on, i, j, lx, ly, quadrant = self._locate(x, y)
+        nx = np.zeros(on.shape)
+        ny = np.zeros(on.shape)
+        tip = self.solid[i, j] & self.tips[i, j, quadrant]
+        side = np.array(_TIP_QUADRANTS, dtype=float) / math.sqrt(2.0)
+        nx[on] = np.where(tip, side[quadrant, 0], 0.0)
+        ny[on] = np.where(tip, side[quadrant, 1], 0.0)
+        return nx, ny
 
 
 _TIP_QUADRANTS = ((-1, -1), (1, -1), (-1, 1), (1, 1))

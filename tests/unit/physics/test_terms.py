@@ -43,8 +43,8 @@ def run(m, steps=5):
     ({}, "projection", T.CompactProjection),
     ({"projection": "exact"}, "projection", T.ExactProjection),
     ({"projection": "exact"}, "floor", T.NoClamp),
-    ({}, "walls", T.WallsAtRest),
-    ({"wall_slip": "free"}, "walls", T.FreeSlipWalls),
+    ({}, "walls", T.FreeSlipWalls),
+    ({"wall_slip": "at_rest"}, "walls", T.WallsAtRest),
     ({"wall_slip": "no_slip"}, "walls", T.NoSlipWalls),
 ])
 def test_each_option_resolves_to_one_term(numerics, attr, cls):
@@ -204,12 +204,29 @@ def test_the_guard_stops_the_crossing_component_and_lets_the_particle_slide():
     assert m.wall_corrections == 2
 
 
+def test_the_guard_lets_a_particle_slide_along_a_slope():
+    """A particle that crosses the ramp's 45 degree face where the staircase's tip was cut
+    (neither coordinate alone takes it in) goes back and loses only its velocity into the
+    face, keeping the part along the slope; one moving away from the face keeps all."""
+    m = model("ramp_three_fluid", dx=0.01)
+    ps = m.particles
+    i = 0
+    for u, v, expected in ((-0.2, 0.1, (-0.15, 0.15)), (0.1, 0.3, (0.1, 0.3))):
+        ps.x[i], ps.y[i] = 0.70, 0.05  # on the first fluid row's line x + y = 0.75
+        before = m.wall_corrections
+        _into_the_bed(m, i, -0.3, -0.3, u, v)  # ends in the cut tip's kept part
+        assert (ps.x[i], ps.y[i]) == (0.70, 0.05) and m.wall_corrections == before + 1
+        assert (ps.u[i], ps.v[i]) == pytest.approx(expected, abs=1e-12)
+
+
 def test_no_particle_rests_on_the_guard():
     """A particle at rest against a wall is held off it by the pressure, not by the guard:
     on the ramp (the staircase face, dx = 0.02, 2 s) the guard meets only particles that
     arrive moving. Stopping every crossing particle and resetting its density made 70 of 98
-    events particles that started their step at rest; now 1 of 39 (0 of 43 with
-    ``interface_pressure = mean``, 0 of 52 with ``pressure_floor = everywhere``)."""
+    events particles that started their step at rest; then 1 of 39 (0 of 43 with
+    ``interface_pressure = mean``, 0 of 52 with ``pressure_floor = everywhere``); with free-slip
+    walls and the staircase's tips cut, 2 of 15 while a particle that crossed a cut face was
+    stopped, none of 10 now that it slides along it."""
     m = model("ramp_three_fluid", dx=0.02)
     guard, at_rest = m.guard, []
 
