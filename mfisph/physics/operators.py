@@ -120,7 +120,8 @@ def moment_matrix(offsets, nbr, rx, ry, dwr, vol, a):
 def velocity_gradient(offsets, nbr, rx, ry, dwr, vol, u, v, nfluid):
     """grad u_a = sum_b V_b (u_b - u_a) (x) grad_a W_ab for the first ``nfluid`` particles.
 
-    Returns (dudx, dudy, dvdx, dvdy), 1/s. Wall and dummy neighbours carry u = 0 (no slip).
+    Returns (dudx, dudy, dvdx, dvdy), 1/s. Wall and dummy neighbours carry the velocity
+    ``u, v`` gives them (``wall_slip``: the fluid's mirrored for free slip, 0 at rest).
     """
     dudx = np.zeros(nfluid)
     dudy = np.zeros(nfluid)
@@ -173,7 +174,8 @@ def viscous_acceleration(offsets, nbr, rx, ry, dwr, vol, rho, nu, u, v, nfluid):
     """Laminar viscous term, paper eq 13, m/s^2, for the first ``nfluid`` particles:
 
     (mu/rho lap u)_a = sum_b m_b 2 (nu_a + nu_b) / (rho_a + rho_b) (u_a - u_b) F_ab,
-    F_ab = r_ab . grad_a W_ab / |r_ab|^2 = dwr. Walls have u = 0 and the fluid's nu (no slip).
+    F_ab = r_ab . grad_a W_ab / |r_ab|^2 = dwr. Walls carry the velocity ``u, v`` gives them
+    (``wall_slip``) and the fluid's nu.
     """
     ax = np.zeros(nfluid)
     ay = np.zeros(nfluid)
