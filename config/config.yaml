@@ -21,7 +21,7 @@ figures:
 benchmark:
   extra_dx: [0.0141, 0.0071]
   knob_dx: [0.02, 0.01]
-  cfl: [0.1, 0.3]
+  cfl: [0.1, 0.2, 0.4]
   ppe_rtol: [1.0e-4, 1.0e-8]
   # per-step cost against particle count (2.5e3 to 1.6e5 fluid particles), both thread counts
   scaling_dx: [0.01, 0.0071, 0.005, 0.0035, 0.0025, 0.0018, 0.00125]

@@ -43,17 +43,24 @@ class Numerics:
     cfl : float
         Advective time-step factor: dt <= cfl * h / max|u|, the maximum over the fluid
         particles that had a fluid neighbour at the last step (a ballistic spray particle
-        does not set the step). Default 0.25. With the extrapolated surface rows and
-        ``force_factor`` 0.15 (the defaults) 0.3 runs the dx = 0.005 lock exchange to 2.155 s
-        in 690 steps at +1.1 % against the two-layer theory, no energy gain (0.25: 796 steps,
-        +0.7 %). Through the whole set of sweeps (``snakemake -j2 all stress validate gallery
-        spread budget`` with the default changed, 7 min 14 s against 6 min 51 s) it keeps
-        every stress run stable and every run free of energy gain, and fires the wall guard
-        less (lock exchange 10 / 17 / 21 against 10 / 25 / 27 at dx = 0.02 / 0.01 / 0.005, the
-        ramp 215 against 365), but the dx = 0.01 front is slower (the pipeline's run -5.3
-        against -4.5 %, the spread's median -3.6 against -2.9 %, dx = 0.005 +0.8 against
-        +0.4 %) and so are the heavy releases under the lid (3000 kg/m3: -16.4 against -9.0 %
-        with the 0.25 m lock, -13.2 against -12.0 % with the 0.5 m one). So 0.25 stays. The
+        does not set the step). Default 0.3. With free-slip walls (``wall_slip = free``), the
+        extrapolated surface rows and ``force_factor`` 0.15 (the defaults), through the whole
+        set of sweeps (``snakemake -j2 all stress validate gallery spread budget surface`` from
+        emptied result folders, 9 min 19 s against 11 min 44 s with 0.25): the dx = 0.005
+        lock exchange to 2.155 s in 690 steps instead of 843 at +0.8 % against the two-layer
+        theory (-0.3 %), dx = 0.01 in 391 instead of 418 at -4.3 % (-3.8 %), dx = 0.02 the
+        same run (the body-force limit sets its steps); the spread's medians -9.1 / -3.1 /
+        +1.4 % (-9.1 / -3.2 / -0.2 %) with ranges 5.6 / 4.1 / 1.6 points (5.6 / 5.5 / 2.8),
+        under the lid -11.8 / -0.5 / +1.1 % (-11.8 / -0.5 / +1.9 %); no energy gain in any
+        run, every stress run stable; the heavy releases under the lid faster (3000 kg/m3:
+        -11.6 against -17.3 % with the 0.25 m lock, -11.0 against -14.2 % with the 0.5 m
+        one); the wall guard 13 / 23 / 28 times in the lock exchange (13 / 11 / 22), 125 on
+        the ramp (104), 45 / 97 / 357 in the dam break (26 / 74 / 377), whose surge error is
+        10.9 / 4.3 / 4.4 % (10.9 / 4.0 / 3.9 %); the energy budget to 1 s -7.7 / -4.5 / -1.9
+        % (-7.7 / -3.0 / -0.6 %). With the walls at rest in the viscous sums (the defaults
+        before) 0.3 ran the dx = 0.005 lock exchange in 690 steps at +1.1 %, but slowed the
+        dx = 0.01 front (the pipeline's run -5.3 against -4.5 %) and the heavy releases under
+        the lid (3000 kg/m3: -16.4 against -9.0 %), and 0.25 stayed then. The
         rest was measured with the Dirichlet
         surface rows and ``force_factor`` 0.1. At dx = 0.02 and 0.01 the body-force limit
         sets the step of the lock exchange from cfl ~0.14 and ~0.18 on, so there 0.2 and 0.25
@@ -586,7 +593,7 @@ class Numerics:
 
     kernel: str = "wendland_c2"
     h_over_dx: float = 1.5
-    cfl: float = 0.25
+    cfl: float = 0.3
     visc_factor: float = 0.125
     force_factor: float = 0.15
     dt_max: float = 0.01

@@ -45,6 +45,6 @@ time:
   end: 3.4
   output_interval: 0.05
   snapshots: [3.0, 3.4]
-# The step is the defaults' (cfl 0.2). A shorter step runs too (cfl 0.05 to 3.4 s, 2724 steps)
+# The step is the defaults' (`mfisph/defaults.py`). A shorter step runs too (cfl 0.05 to 3.4 s, 2724 steps)
 # since the density term corrects over at least the body-force step (density_timescale); with
 # --set density_timescale=step the dx = 0.01 run at cfl 0.05 diverged at t = 2.24 s.
