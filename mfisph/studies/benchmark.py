@@ -129,20 +129,24 @@ def pareto_plot(rows, out, default_cfl=_DEFAULT.cfl, default_rtol=_DEFAULT.ppe_r
                                                  and r["ppe_rtol"] != default_rtol]
     for ax, key, label in ((axs[0], "front_err_vs_finest_m", "front error vs finest run (m)"),
                            (axs[1], "front_speed_err_vs_theory",
-                            "front speed error vs theory (fraction)")):
+                            "|head speed error| vs two-layer theory (fraction)")):
+        def value(r):
+            # the head speed error is signed (slow < 0): its size goes on the log axis
+            return abs(r[key])
+
         plotted = False
         for name, rs in groups.items():
             # the reference run has zero error against itself: leave it off the log axis
-            rs = sorted((r for r in rs if np.isfinite(r[key]) and r[key] > 0),
+            rs = sorted((r for r in rs if np.isfinite(r[key]) and value(r) > 0),
                         key=lambda r: r["wall_time_s"])
             if rs:
                 plotted = True
-                ax.plot([r["wall_time_s"] for r in rs], [max(r[key], 1e-4) for r in rs], "o-",
+                ax.plot([r["wall_time_s"] for r in rs], [value(r) for r in rs], "o-",
                         label=name)
         d = [r for r in rows if r["cfl"] == default_cfl and r["ppe_rtol"] == default_rtol
              and r["dx"] == 0.01]
-        if d and np.isfinite(d[0][key]):
-            ax.plot(d[0]["wall_time_s"], max(d[0][key], 1e-4), "k*", ms=14,
+        if d and np.isfinite(d[0][key]) and value(d[0]) > 0:
+            ax.plot(d[0]["wall_time_s"], value(d[0]), "k*", ms=14,
                     label="default (dx = 0.01)")
         if plotted:
             ax.set_xscale("log")
