@@ -159,7 +159,7 @@ class Numerics:
         over the 5 s 0.099 against 0.069), but the lock exchange runs -10.2 / -6.8 % (fill:
         -8.6 / -4.2 %) (``mfisph run config/scenes/still_tank.yaml --dx 0.01 --t-end 5
         --set free_surface_detection=scan``; ``mfisph run config/scenes/lock_exchange.yaml
-        --dx D --turbulence on --t-end 1.1 --set ...``, ``../shared/tools/health.py``).
+        --dx D --turbulence on --t-end 1.1 --set ...``, ``mfisph health``).
     wall_surface : str
         Which wall particles hold P = 0 (with their dummies) in a free-surface scene.
         ``"fill"``: the fluid's test above. ``"dry"``: those whose highest fluid neighbour

@@ -1,6 +1,6 @@
 """Front speeds of a full-depth lock exchange from two-layer shallow-water theory.
 
-The one place the project takes its reference front speeds from (``references.md`` section 2).
+The one place the project takes its reference front speeds from (``docs/references.md`` section 2).
 Rigid lid, depth H, heavy fluid rho_h behind the gate, light rho_l ahead, no mixing. In the
 non-Boussinesq lock exchange (Lowe, Rottman & Linden 2005, JFM 537; 0.61 <= rho_l/rho_h <= 1
 covers the paper's cases) the solution has no internal bore:
@@ -14,7 +14,7 @@ covers the paper's cases) the solution has no internal bore:
   / rho_l.
 
 For 1300 / 1000 kg/m3 and H = 0.25 m: U_d = 0.446 m/s at h = 0.43 H, U_l = 0.376 m/s (the
-numbers of references.md section 2, which :mod:`tests.unit.test_theory` checks). In the
+numbers of docs/references.md section 2, which :mod:`tests.unit.test_theory` checks). In the
 Boussinesq limit both fronts run at 1/2 sqrt(g' H) at half depth.
 """
 

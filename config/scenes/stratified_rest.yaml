@@ -1,4 +1,4 @@
-# Verification: two fluids stably stratified at rest (references.md section 3): 0.125 m of
+# Verification: two fluids stably stratified at rest (docs/references.md section 3): 0.125 m of
 # 1300 kg/m3 under 0.125 m of 1000 kg/m3. Exact answer: piecewise-linear hydrostatic
 # pressure with a kink at y = 0.125 m (2820 Pa at the bed), velocity exactly zero.
 name: stratified_rest

@@ -13,7 +13,7 @@ from mfisph.physics.kernels import KERNELS, kernel_w
 
 HEAD_WINDOW = (0.3, 1.0)
 """Fit window of the dense front's head speed, s: after the release's acceleration (a few
-sqrt(H/g') ~ 0.3 s) and before the front feels the far wall (references.md section 2)."""
+sqrt(H/g') ~ 0.3 s) and before the front feels the far wall (docs/references.md section 2)."""
 
 
 def fluid_mask(ds):
@@ -22,7 +22,7 @@ def fluid_mask(ds):
 
 
 def bottom_front(x, y, fluid_mask, heavy_mask, dx):
-    """Dense-front position on the bed, m (references.md section 2, ``shared/tools/health.py``):
+    """Dense-front position on the bed, m (docs/references.md section 2; ``mfisph health``):
     the largest x where the heavy fraction of the fluid particles with y < 2 dx, binned by
     dx, is still >= 0.5, interpolated to the 0.5 crossing between bin centres."""
     near = fluid_mask & (y < 2 * dx)

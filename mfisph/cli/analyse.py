@@ -204,7 +204,54 @@ def _wallclock(args):
     return 0
 
 
+def _health(args):
+    """One trajectory's figures of merit, on the definitions the project reports everywhere."""
+    import numpy as np
+
+    from mfisph.analysis import measures
+    from mfisph.io.trajectory import open_trajectory
+
+    ds = open_trajectory(args.traj)
+    dens = np.atleast_1d(ds.attrs["fluid_densities"]).astype(float)
+    names = str(ds["fluid"].attrs.get("flag_meanings", "")).split() if "fluid" in ds else []
+    if args.heavy is None:
+        heavy = int(np.argmax(dens))
+    elif args.heavy in names:
+        heavy = names.index(args.heavy)
+    else:
+        raise ValueError(f"health: no fluid named {args.heavy!r} in {args.traj} "
+                         f"(fluids: {', '.join(names) or 'none recorded'})")
+    fluid = measures.fluid_mask(ds)
+    speed = np.hypot(ds["u"].values[:, fluid], ds["v"].values[:, fluid])
+    t = ds["time"].values
+    parts = []
+    if dens.size > 1 and dens[heavy] > dens.min():
+        u = measures.head_speed(ds, heavy)
+        theory = measures.theory_head_speed(ds, heavy)
+        lo, hi = measures.HEAD_WINDOW
+        parts.append(f"head speed ({lo:.1f}-{hi:.1f} s) {u:.3f} m/s against the two-layer "
+                     f"theory's {theory:.3f} ({100 * (u / theory - 1):+.1f} %)")
+    gain = measures.energy_gain(ds)
+    if np.isfinite(gain):
+        parts.append(f"energy gain {100 * gain:.2f} % of the released potential energy")
+    parts.append(f"peak speed {np.nanmax(speed):.3g} m/s, median at the end "
+                 f"{np.nanmedian(speed[-1]):.3g} m/s")
+    # per run, or per fluid (n_lost_particles): the run's total
+    nets = {k: int(np.sum(ds.attrs[k])) for k in ("n_wall_corrections", "n_deep_clamp_steps",
+                                                  "n_lost_particles") if k in ds.attrs}
+    parts.append(", ".join(f"{k} {v}" for k, v in nets.items()) or "no safety-net counts")
+    print(f"{args.traj}: {len(t)} frames to t = {t[-1]:.3f} s, dx = {float(ds.attrs['dx']):g}; "
+          + "; ".join(parts))
+    return 0
+
+
 def add_commands(sub):
+    ph = sub.add_parser("health", help="a trajectory's head speed against theory, energy gain, "
+                                       "peak speed and safety-net counts")
+    ph.add_argument("traj")
+    ph.add_argument("--heavy", metavar="FLUID",
+                    help="the fluid whose front is measured (default: the densest)")
+    ph.set_defaults(handler=_health)
     pc = sub.add_parser("scaling", help="per-step cost against particle count")
     pc.add_argument("scene")
     pc.add_argument("--out", required=True)

@@ -1,4 +1,4 @@
-"""CF-1.11 trajectory NetCDF: the data contract of ``shared/design.md``.
+"""CF-1.11 trajectory NetCDF: the project's data contract.
 
 One file per run, ``featureType = "trajectory"`` in the orthogonal multidimensional
 representation: dimensions ``time`` (unlimited) and ``particle`` (the fluid particles), plus

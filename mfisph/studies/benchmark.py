@@ -130,7 +130,7 @@ def pareto_plot(rows, out, default_cfl=_DEFAULT.cfl, default_rtol=_DEFAULT.ppe_r
     for ax, key, label in ((axs[0], "front_err_vs_finest_m", "front error vs finest run (m)"),
                            (axs[1], "front_speed_err_vs_theory",
                             "|head speed error| vs two-layer theory (fraction)")):
-        def value(r):
+        def value(r, key=key):
             # the head speed error is signed (slow < 0): its size goes on the log axis
             return abs(r[key])
 

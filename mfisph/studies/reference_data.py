@@ -1,4 +1,4 @@
-"""Published measurements the gallery compares with (``references.md`` section 4).
+"""Published measurements the gallery compares with (``docs/references.md`` section 4).
 
 One place for each data set, as printed in the source, with its scaling.
 """

@@ -1,4 +1,4 @@
-"""Two-layer lock-exchange theory (mfisph.theory) against references.md section 2."""
+"""Two-layer lock-exchange theory (mfisph.theory) against docs/references.md section 2."""
 
 import math
 
@@ -9,7 +9,7 @@ from mfisph.theory import benjamin_speed, dense_front_speed, lock_exchange_front
 
 def test_paper_tank_matches_references():
     """1300 / 1000 kg/m3, H = 0.25 m: dense front 0.446 m/s at ~0.43 H, light front 0.376 m/s
-    (references.md section 2, the two-layer non-Boussinesq estimate)."""
+    (docs/references.md section 2, the two-layer non-Boussinesq estimate)."""
     f = lock_exchange_fronts(1300.0, 1000.0, 0.25)
     assert f.dense_speed == pytest.approx(0.446, abs=0.002)
     assert f.dense_depth == pytest.approx(0.43, abs=0.01)
@@ -72,7 +72,7 @@ def test_rayleigh_taylor_rate_is_the_atwood_rate_less_viscosity():
     from mfisph.theory import rayleigh_taylor_growth_rate
 
     k = 2 * math.pi
-    # references.md section 4: A = 0.286, sqrt(A g k) = 1.34 1/s for the 1.8 / 1.0 box
+    # docs/references.md section 4: A = 0.286, sqrt(A g k) = 1.34 1/s for the 1.8 / 1.0 box
     assert rayleigh_taylor_growth_rate(1.8, 1.0, k, 0.0, g=1.0) == pytest.approx(1.34, abs=5e-3)
     slow = rayleigh_taylor_growth_rate(1.8, 1.0, k, 0.00235, g=1.0)
     assert 1.2 < slow < 1.34

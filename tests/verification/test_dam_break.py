@@ -1,6 +1,6 @@
 """Dam break of a square water column (gallery, config/scenes/dam_break.yaml) at dx = 0.01 m.
 
-Known answers (references.md section 4): the surge front on the bed follows Martin & Moyce's
+Known answers (docs/references.md section 4): the surge front on the bed follows Martin & Moyce's
 (1952) measurement, Z = z/a against T = t sqrt(2 g/a), and never outruns Ritter's
 shallow-water front Z = 1 + sqrt(2) T. The run goes on through the impact on the far wall
 and the run-up to T = 8 with no particle lost.

@@ -1,6 +1,6 @@
 """Lock exchange at dx = 0.02 m (paper section 5), turbulence on and off, and 0.01 m.
 
-Known answers (references.md section 2): the dense front's head speed (bottom-row front,
+Known answers (docs/references.md section 2): the dense front's head speed (bottom-row front,
 least squares over 0.3-1.0 s, :func:`mfisph.analysis.measures.head_speed`) approaches the two-layer
 non-Boussinesq estimate (:mod:`mfisph.theory`: 0.446 m/s for a 0.25 m deep tank) as dx
 shrinks, and the front reaches the far wall before 2.155 s. Volume of each fluid is

@@ -1,4 +1,4 @@
-"""Still states with exact answers (references.md section 3).
+"""Still states with exact answers (docs/references.md section 3).
 
 1. One fluid at rest for 1 s: p = rho g (H - y) away from the surface, particles stay put.
 2. Two fluids stably stratified at rest: piecewise-linear hydrostatic pressure with its kink
@@ -74,7 +74,7 @@ def test_stratified_pressure_is_piecewise_hydrostatic(strat):
         return np.where(y > h1, rho2 * G * (H - y), rho2 * G * h2 + rho1 * G * (h1 - y))
 
     bed = exact(np.array([0.0]))[0]
-    assert bed == pytest.approx(2820.0, rel=0.01)  # references.md section 3
+    assert bed == pytest.approx(2820.0, rel=0.01)  # docs/references.md section 3
     err = _mean_profile_error(strat, exact, H)
     # measured at dx = 0.01 after 1 s: 0.48 % (2.2 % with step_landing = last)
     assert err / bed < 0.01, f"mean pressure error {err / bed:.3%} of the bed pressure"
