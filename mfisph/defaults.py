@@ -521,11 +521,14 @@ class Numerics:
         at 5 m/s (dx = 0.02) lifts its neighbour 2.4 cm above the water line with it (with the
         Dirichlet surface rows 0.2 m), where with the floor none rises
         (``tests/unit/physics/test_terms.py``); so the near-surface floor is the free
-        surface's no-tension condition. With the extrapolated surface rows (the default) the
-        lock exchange runs without it (SPS, to 1.1 s at dx = 0.02 / 0.01, to 2.155 s at 0.005:
-        -3.9 / -5.2 / -0.1 % against the two-layer theory, no energy gain), but density ratio
-        10 (dx = 0.01) loses particles at 0.55 s, where with the floor it runs to 1 s (617
-        steps, no energy gain, no deep clamp, 98 guard events). With the Dirichlet rows the
+        surface's no-tension condition. At the other defaults every run of the stability sweep
+        with cfl >= 0.1, the density ratio of 10 (dx = 0.01) and the ramp finish without it,
+        with no energy gain and 10-40 % more wall-guard events (the lock exchange with SPS to
+        2.155 s at dx = 0.01 / 0.005: -4.3 / -0.7 % against the two-layer theory, with it
+        -4.3 / +0.8 %), but at cfl 0.05 the rows under the surface go negative in most steps
+        and, unfloored, fling surface particles: +17 % of the released PE at dx = 0.02, a
+        particle out of the tank at 0.68 s at dx = 0.01, where with the floor both pass every
+        check (docs/stability.md). With the Dirichlet rows the
         lock exchange needed it too, through ``free_surface_threshold``: with 0.9 it gained
         +752 / +105 % of the released PE by 1.1 s at dx = 0.02 / 0.01 (particles just under the
         surface that the fill test leaves unflagged, n*/n0 0.90-0.92, carry an n_int 6-8 %

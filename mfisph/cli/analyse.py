@@ -229,8 +229,12 @@ def _health(args):
         u = measures.head_speed(ds, heavy)
         theory = measures.theory_head_speed(ds, heavy)
         lo, hi = measures.HEAD_WINDOW
-        parts.append(f"head speed ({lo:.1f}-{hi:.1f} s) {u:.3f} m/s against the two-layer "
-                     f"theory's {theory:.3f} ({100 * (u / theory - 1):+.1f} %)")
+        if np.isfinite(u):
+            parts.append(f"head speed ({lo:.1f}-{hi:.1f} s) {u:.3f} m/s against the two-layer "
+                         f"theory's {theory:.3f} ({100 * (u / theory - 1):+.1f} %)")
+        else:
+            parts.append(f"no head speed: fewer than 3 frames of the front in {lo:.1f}-{hi:.1f} s "
+                         f"before it nears the far wall (theory {theory:.3f} m/s)")
     gain = measures.energy_gain(ds)
     if np.isfinite(gain):
         parts.append(f"energy gain {100 * gain:.2f} % of the released potential energy")

@@ -100,18 +100,36 @@ def _plot(rows, out):
     for r in cfl:
         axs[0].scatter(r.get("dx", np.nan), r.get("cfl", np.nan), s=160,
                        c=colours[r["outcome"]], edgecolor="k")
-        axs[0].annotate(f"{r.get('t_reached', 0):.2f} s", (r.get("dx", 0), r.get("cfl", 0)),
-                        fontsize=7, xytext=(6, 4), textcoords="offset points")
+        axs[0].annotate(f"{r.get('t_reached', 0):.2f} s, guard {r.get('wall_corrections', 0)}",
+                        (r.get("dx", 0), r.get("cfl", 0)), fontsize=7, xytext=(6, 4),
+                        textcoords="offset points")
+    axs[0].margins(x=0.3, y=0.1)
     axs[0].set_xlabel("dx (m)")
     axs[0].set_ylabel("time-step factor cfl")
-    axs[0].set_title("time-step sweep (label: time reached)", fontsize=9)
-    rat = [r for r in moving if r["cfl"] == cfl0 and r["dx"] == dx0]
+    axs[0].set_title("time-step sweep (label: time reached, wall-guard events)", fontsize=9)
+    # the density ratio: every run reaches its end or says where it stopped; what grows with
+    # the ratio is how often the safety nets and the negative deep pressures are needed
+    rat = sorted((r for r in moving if r["cfl"] == cfl0 and r["dx"] == dx0),
+                 key=lambda r: r.get("density_ratio", 0.0))
+    ratio = [r.get("density_ratio", np.nan) for r in rat]
+    for key, marker, label in (("wall_corrections", "o", "wall-guard events"),
+                               ("deep_negative_steps", "s", "steps with a negative deep row")):
+        axs[1].plot(ratio, [r.get(key, 0) for r in rat], "-", color="0.6", lw=1, zorder=1)
+        axs[1].scatter(ratio, [r.get(key, 0) for r in rat], s=110 if marker == "o" else 60,
+                       marker=marker, c=[colours[r["outcome"]] for r in rat], edgecolor="k",
+                       zorder=2)
+        axs[1].scatter([], [], marker=marker, s=60, facecolor="white", edgecolor="k",
+                       label=label)
     for r in rat:
-        axs[1].scatter(r.get("density_ratio", np.nan), r.get("t_reached", 0), s=160,
-                       c=colours[r["outcome"]], edgecolor="k")
+        if r["outcome"] != "stable":
+            axs[1].annotate(f"stopped at {r.get('t_reached', 0):.2f} s",
+                            (r.get("density_ratio", 0), r.get("wall_corrections", 0)),
+                            fontsize=7, xytext=(6, 4), textcoords="offset points")
     axs[1].set_xscale("log")
+    axs[1].set_yscale("symlog", linthresh=1)
+    axs[1].set_ylim(bottom=0)
     axs[1].set_xlabel("density ratio rho_heavy / rho_light")
-    axs[1].set_ylabel("time reached (s)")
+    axs[1].set_ylabel(f"count to t = {t_end0:g} s")
     axs[1].set_title(f"density-ratio sweep, dx = {dx0:g} m, cfl = {cfl0:g}", fontsize=9)
     for name, c in colours.items():
         axs[1].scatter([], [], c=c, s=80, edgecolor="k", label=name)
