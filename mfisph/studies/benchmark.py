@@ -156,7 +156,11 @@ def pareto_plot(rows, out, default_cfl=_DEFAULT.cfl, default_rtol=_DEFAULT.ppe_r
         ax.set_xlabel("wall time (s)")
         ax.set_ylabel(label)
         ax.grid(alpha=0.3, which="both")
-        ax.legend(fontsize=7)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=7)
+        else:  # no run with a finite, non-zero error of this kind
+            ax.text(0.5, 0.5, "no run to show", ha="center", va="center",
+                    transform=ax.transAxes, color="0.5")
     fig.tight_layout()
     from mfisph.analysis.figures import save
 
