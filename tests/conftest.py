@@ -43,11 +43,18 @@ def cf_findings(path, tmp_path):
     return found
 
 
-def gallery_row(tmp_path_factory, scene, dx, case):
-    """Run ``config/scenes/<scene>.yaml`` at ``dx`` (m) and return the gallery's own row for
-    it (``case`` is the :mod:`mfisph.studies.gallery` class that measures the scene)."""
+def run_scene(tmp_path_factory, scene, **options):
+    """Run ``config/scenes/<scene>.yaml`` with ``options`` (those of
+    ``Scene.with_run_options``: dx, t_end, ...) into a fresh temporary folder; returns the
+    trajectory's path."""
     from mfisph import load_scene, run
 
     out = tmp_path_factory.mktemp(scene) / f"{scene}.nc"
-    run(load_scene(SCENES / f"{scene}.yaml").with_run_options(dx=dx), out, progress=False)
-    return case().row(out)
+    run(load_scene(SCENES / f"{scene}.yaml").with_run_options(**options), out, progress=False)
+    return out
+
+
+def gallery_row(tmp_path_factory, scene, dx, case):
+    """Run ``config/scenes/<scene>.yaml`` at ``dx`` (m) and return the gallery's own row for
+    it (``case`` is the :mod:`mfisph.studies.gallery` class that measures the scene)."""
+    return case().row(run_scene(tmp_path_factory, scene, dx=dx))

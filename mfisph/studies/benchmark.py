@@ -130,23 +130,20 @@ def pareto_plot(rows, out, default_cfl=_DEFAULT.cfl, default_rtol=_DEFAULT.ppe_r
     for ax, key, label in ((axs[0], "front_err_vs_finest_m", "front error vs finest run (m)"),
                            (axs[1], "front_speed_err_vs_theory",
                             "|head speed error| vs two-layer theory (fraction)")):
-        def value(r, key=key):
-            # the head speed error is signed (slow < 0): its size goes on the log axis
-            return abs(r[key])
-
+        # errors are signed (a slow head speed < 0): their size goes on the log axis
         plotted = False
         for name, rs in groups.items():
             # the reference run has zero error against itself: leave it off the log axis
-            rs = sorted((r for r in rs if np.isfinite(r[key]) and value(r) > 0),
+            rs = sorted((r for r in rs if np.isfinite(r[key]) and abs(r[key]) > 0),
                         key=lambda r: r["wall_time_s"])
             if rs:
                 plotted = True
-                ax.plot([r["wall_time_s"] for r in rs], [value(r) for r in rs], "o-",
+                ax.plot([r["wall_time_s"] for r in rs], [abs(r[key]) for r in rs], "o-",
                         label=name)
         d = [r for r in rows if r["cfl"] == default_cfl and r["ppe_rtol"] == default_rtol
              and r["dx"] == 0.01]
-        if d and np.isfinite(d[0][key]) and value(d[0]) > 0:
-            ax.plot(d[0]["wall_time_s"], value(d[0]), "k*", ms=14,
+        if d and np.isfinite(d[0][key]) and abs(d[0][key]) > 0:
+            ax.plot(d[0]["wall_time_s"], abs(d[0][key]), "k*", ms=14,
                     label="default (dx = 0.01)")
         if plotted:
             ax.set_xscale("log")

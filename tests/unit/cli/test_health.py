@@ -6,9 +6,8 @@ import sys
 
 import numpy as np
 import pytest
-from conftest import ROOT, SCENES
+from conftest import ROOT, run_scene
 
-from mfisph import load_scene, run
 from mfisph.analysis import measures
 from mfisph.io.trajectory import open_trajectory
 from mfisph.theory import dense_front_speed
@@ -16,10 +15,7 @@ from mfisph.theory import dense_front_speed
 
 @pytest.fixture(scope="module")
 def lock(tmp_path_factory):
-    out = tmp_path_factory.mktemp("health") / "le.nc"
-    scene = load_scene(SCENES / "lock_exchange.yaml").with_run_options(dx=0.04, t_end=1.1)
-    run(scene, out, progress=False)
-    return out
+    return run_scene(tmp_path_factory, "lock_exchange", dx=0.04, t_end=1.1)
 
 
 def _health(*args):
@@ -51,10 +47,8 @@ def test_health_names_an_unknown_fluid_in_one_line(lock):
     assert "no fluid named 'brine'" in res.stderr and "heavy, light" in res.stderr
 
 
-def test_health_of_one_fluid_at_rest_has_no_front(tmp_path):
-    out = tmp_path / "still.nc"
-    run(load_scene(SCENES / "still_tank.yaml").with_run_options(dx=0.04, t_end=0.2), out,
-        progress=False)
+def test_health_of_one_fluid_at_rest_has_no_front(tmp_path_factory):
+    out = run_scene(tmp_path_factory, "still_tank", dx=0.04, t_end=0.2)
     res = _health(out)
     assert res.returncode == 0, res.stderr
     assert "head speed" not in res.stdout and "peak speed" in res.stdout

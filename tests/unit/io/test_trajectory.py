@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 import xarray as xr
-from conftest import SCENES, cf_findings
+from conftest import SCENES, cf_findings, run_scene
 
 from mfisph import load_scene, run
 from mfisph.analysis.measures import column_profile, frame_index
@@ -13,10 +13,7 @@ from mfisph.io.trajectory import open_trajectory, partial_path
 
 @pytest.fixture(scope="module")
 def short_run(tmp_path_factory):
-    out = tmp_path_factory.mktemp("out") / "le.nc"
-    scene = load_scene(SCENES / "lock_exchange.yaml").with_run_options(dx=0.02, t_end=0.1)
-    run(scene, out, progress=False)
-    return out
+    return run_scene(tmp_path_factory, "lock_exchange", dx=0.02, t_end=0.1)
 
 
 def test_contract_variables_and_attributes(short_run):
