@@ -165,7 +165,10 @@ def _thread_speedup(args):
     for r in rows[:2]:
         print(f"{r['threads']} thread(s): {r['ms_per_step']:.1f} ms per step "
               f"(PPE solve {r['ms_ppe_solve']:.1f}, neighbours {r['ms_neighbours']:.1f})")
-    print(f"{rows[2]['threads']}: {rows[2]['ms_per_step']:.2f}x per step")
+    ratio = rows[2]
+    print(f"{ratio['threads']}: {ratio['ms_per_step']:.2f}x per step; the machine's own "
+          f"ceiling {ratio['probe_compute_ms']:.2f}x on arithmetic, "
+          f"{ratio['probe_stream_ms']:.2f}x on main memory")
     return 0
 
 

@@ -304,12 +304,20 @@ def thread_speedup(scene_path, out_csv, dx=0.005, warmup=30, steps=20, repeats=4
     between processes minutes apart, more than the ratio itself. The answer does not depend
     on the thread count (fixed reduction order), so both counts advance the same run.
     Writes one row per thread count (medians, ms per step and per phase) and a row
-    ``speedup`` (one thread over all); returns the rows."""
+    ``speedup`` (one thread over all); returns the rows.
+
+    Each block is followed by the machine's own probes at the same thread count
+    (:mod:`mfisph.studies.machine`: ``probe_compute_ms``, arithmetic only, and
+    ``probe_stream_ms``, main memory only), so that the speedup row shows beside the step's
+    ratio the most this machine gives a second thread, in the same minutes."""
     import numba
     from threadpoolctl import threadpool_limits
 
     from mfisph.case.scene import load_scene
     from mfisph.simulation.model import PHASES, Model
+    from mfisph.studies.machine import compute_probe, stream_probe
+
+    probes = {"probe_compute_ms": compute_probe, "probe_stream_ms": stream_probe}
 
     most = numba.config.NUMBA_NUM_THREADS
     if most < 2:
@@ -327,6 +335,7 @@ def thread_speedup(scene_path, out_csv, dx=0.005, warmup=30, steps=20, repeats=4
                 block = {f"ms_{k}": 1e3 * phase[k] for k in PHASES}
                 block["ms_per_step"] = 1e3 * wall
                 block["ms_other"] = block["ms_per_step"] - sum(block[f"ms_{k}"] for k in PHASES)
+                block.update({k: 1e3 * probe() for k, probe in probes.items()})
                 blocks[threads].append(block)
         numba.set_num_threads(most)
     rows = []
@@ -338,7 +347,8 @@ def thread_speedup(scene_path, out_csv, dx=0.005, warmup=30, steps=20, repeats=4
     one, many = rows
     rows.append({"threads": f"speedup 1 -> {most}", "dx": dx, "n_fluid": one["n_fluid"],
                  "blocks": repeats, "steps_per_block": steps,
-                 **{k: one[k] / many[k] for k in one if k.startswith("ms_") and many[k] > 0}})
+                 **{k: one[k] / many[k] for k in one
+                    if (k.startswith("ms_") or k in probes) and many[k] > 0}})
     write_rows(rows, out_csv, first="threads")
     return rows
 

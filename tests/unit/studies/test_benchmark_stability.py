@@ -93,6 +93,9 @@ def test_thread_speedup_rows(tmp_path):
         assert 0.0 < phases <= r["ms_per_step"]
         assert abs(phases + r["ms_other"] - r["ms_per_step"]) < 1e-9 * r["ms_per_step"] + 1e-9
     assert ratio["ms_per_step"] == one["ms_per_step"] / many["ms_per_step"]
+    for probe in ("probe_compute_ms", "probe_stream_ms"):
+        assert one[probe] > 0.0 and many[probe] > 0.0
+        assert ratio[probe] == one[probe] / many[probe]
     assert (tmp_path / "t.csv").exists()
 
 
