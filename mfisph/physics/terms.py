@@ -753,15 +753,25 @@ class ExactProjection:
 class CentralUpdate:
     """r(t+dt) = r + (u + u(t+dt)) / 2 dt, the paper's eq 9."""
 
+    @staticmethod
+    def velocity(u0, u1):
+        """The velocity the positions move with, from the step's start and end values (m/s)."""
+        return 0.5 * (u0 + u1)
+
     def move(self, ps, start, dt):
         x0, y0, u0, v0 = start
         nf = ps.nfluid
-        ps.x[:nf] = x0 + 0.5 * (u0 + ps.u[:nf]) * dt
-        ps.y[:nf] = y0 + 0.5 * (v0 + ps.v[:nf]) * dt
+        ps.x[:nf] = x0 + self.velocity(u0, ps.u[:nf]) * dt
+        ps.y[:nf] = y0 + self.velocity(v0, ps.v[:nf]) * dt
 
 
 class ProjectedUpdate:
     """r(t+dt) = r + u(t+dt) dt: the positions whose density the PPE corrected."""
+
+    @staticmethod
+    def velocity(u0, u1):
+        """The velocity the positions move with: the corrected one (m/s)."""
+        return u1
 
     def move(self, ps, start, dt):
         x0, y0, _, _ = start

@@ -6,9 +6,14 @@ the step's non-gravity accelerations on the mid-step velocity u_m = (u + u(t+dt)
 
     dE = W_visc + W_p,   W_visc = sum m u_m . (u* - u - g dt),   W_p = sum m u_m . (u(t+dt) - u*)
 
-(J/m per unit width; viscous and SPS terms in W_visc, the pressure correction in W_p). Shifting
-and the wall guard move particles outside that account, so ``residual`` = dE - W_visc - W_p is 0
-to round-off only on steps where neither acts. If the gradient were minus the adjoint of the
+(J/m per unit width; viscous and SPS terms in W_visc, the pressure correction in W_p). With
+another position update, r(t+dt) = r + dt u_r (``position_update = projected``: u_r =
+u(t+dt)), the potential energy changes by the work of gravity on u_r instead of u_m, and the
+difference is the update's own term, ``w_update`` = -dt sum m g . (u_r - u_m) (0 for the central
+update; for the projected one -dt/2 g . (the fluid's momentum change), which telescopes over
+steps of one length to dt/2 g . (the momentum's net change)). Shifting and the wall guard move
+particles outside that account, so ``residual`` = dE - W_visc - W_p - w_update is 0 to
+round-off only on steps where neither acts. If the gradient were minus the adjoint of the
 source's divergence D, the pressure's work would be dt sum V P D u_m over every particle
 (fluid, wall, dummy), which the budget splits as ``t_old`` = dt/2 sum V P D u (the last step's
 velocity, as the new positions measure it) and ``t_new`` = dt/2 sum V P D u(t+dt) over the fluid
@@ -87,6 +92,9 @@ class EnergyBudget:
         um, vm = 0.5 * (u0 + u1), 0.5 * (v0 + v1)
         w_visc = float(np.sum(m * (um * (us - u0 - g[0] * dt) + vm * (vs - v0 - g[1] * dt))))
         w_p = float(np.sum(m * (um * (u1 - us) + vm * (v1 - vs))))
+        move = model.position.velocity
+        w_update = -dt * float(np.sum(m * (g[0] * (move(u0, u1) - um)
+                                           + g[1] * (move(v0, v1) - vm))))
         vp = 0.5 * dt * ps.vol * ps.p
         d_old = self._divergence(ps, nb, geom, u0, v0)
         d_new = self._divergence(ps, nb, geom, u1, v1)
@@ -96,7 +104,9 @@ class EnergyBudget:
         self._t += dt
         self.rows.append({"step": model.steps_done, "t": self._t, "dt": dt,
                           "energy_change": e1 - e0, "w_visc": w_visc, "w_p": w_p,
-                          "residual": e1 - e0 - w_visc - w_p, "t_old": t_old, "t_new": t_new,
+                          "w_update": w_update,
+                          "residual": e1 - e0 - w_visc - w_p - w_update,
+                          "t_old": t_old, "t_new": t_new,
                           "t_walls": t_walls, "w_p_other": w_p - t_old - t_new - t_walls})
 
     def start_at(self, t: float):

@@ -123,9 +123,12 @@ def _krylov(method, A, b, x0, M, rtol, maxiter):
 def _sequence(matrices, x_first, solve):
     """Solve the captured sequence in order, each from the previous solution (the start the
     run uses): ``solve(k, A, b, history) -> (x, iterations, true residual, preconditioner
-    calls)``. Returns the per-system iterations, calls and residuals and the total time (s)."""
-    hist, its, calls, res, total = [x_first], [], [], [], 0.0
+    calls)``. Returns the per-system iterations, calls and residuals, the total time (s) and
+    the relative residual the previous solution leaves in each system (the start of every
+    route but the extrapolated one), taken outside the timer."""
+    hist, its, calls, res, start, total = [x_first], [], [], [], [], 0.0
     for k, (A, b) in enumerate(matrices):
+        start.append(_true_residual(A, b, hist[-1]))
         t0 = time.perf_counter()
         x, n_it, r, n_calls = solve(k, A, b, hist)
         total += time.perf_counter() - t0
@@ -133,7 +136,7 @@ def _sequence(matrices, x_first, solve):
         its.append(n_it)
         calls.append(n_calls)
         res.append(r)
-    return its, calls, res, total
+    return its, calls, res, total, start
 
 
 def compare(plain, sym, x_first, theta, rtol, maxiter=200, filtered=True, transpose=True):
@@ -147,8 +150,9 @@ def compare(plain, sym, x_first, theta, rtol, maxiter=200, filtered=True, transp
     rows = []
 
     def record(route, matrix, setup, result, note):
-        its, pcalls, res, seconds = result
+        its, pcalls, res, seconds, start = result
         rows.append({"route": route, "matrix": matrix, "systems": len(plain),
+                     "previous_solution_residual_median": float(np.median(start)),
                      "iterations_per_solve": float(np.mean(its)),
                      "preconditioner_calls_per_solve": float(np.mean(pcalls)),
                      "ms_per_solve": 1e3 * seconds / len(plain),

@@ -13,18 +13,22 @@ from mfisph.simulation.budget import EnergyBudget, NoBudget
 from mfisph.simulation.model import Model
 
 
-def scene(projection, **opts):
+def scene(projection, position_update="central", **opts):
     sc = load_scene(SCENES / "lock_exchange.yaml").with_run_options(dx=0.04, turbulence="on",
                                                                     **opts)
-    return dataclasses.replace(sc, numerics=sc.numerics.replace(projection=projection))
+    return dataclasses.replace(sc, numerics=sc.numerics.replace(
+        projection=projection, position_update=position_update))
 
 
-@pytest.mark.parametrize("projection", ["compact", "exact"])
-def test_the_energy_change_is_the_work_of_the_viscous_and_pressure_terms(projection):
-    # with the central position update, dE = W_visc + W_p exactly on every step where neither
-    # shifting nor the wall guard moves a particle; and the pressure's work splits into the
-    # terms against the source's divergence plus the rest
-    m = Model.from_scene(scene(projection))
+@pytest.mark.parametrize("projection, position_update",
+                         [("compact", "central"), ("exact", "central"),
+                          ("compact", "projected")])
+def test_the_energy_change_is_the_work_of_the_viscous_and_pressure_terms(projection,
+                                                                          position_update):
+    # dE = W_visc + W_p + w_update exactly on every step where neither shifting nor the wall
+    # guard moves a particle (w_update = 0 with the central position update); and the
+    # pressure's work splits into the terms against the source's divergence plus the rest
+    m = Model.from_scene(scene(projection, position_update))
     assert isinstance(m.budget, NoBudget)
     m.budget = EnergyBudget()
     for _ in range(40):
@@ -36,6 +40,7 @@ def test_the_energy_change_is_the_work_of_the_viscous_and_pressure_terms(project
     assert scale > 0
     for r in rows:
         assert abs(r["residual"]) < 1e-9 * scale
+        assert (r["w_update"] == 0.0) == (position_update == "central")
         parts = r["t_old"] + r["t_new"] + r["t_walls"] + r["w_p_other"]
         assert parts == pytest.approx(r["w_p"], rel=1e-12, abs=1e-15 * scale)
     # the release turns potential into kinetic energy: the step's work is not all zero

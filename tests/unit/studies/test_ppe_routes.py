@@ -46,6 +46,9 @@ def test_every_route_reaches_the_direct_solution():
     for r in rows:
         assert r["worst_true_residual"] <= 1e-7, r
         assert r["iterations_per_solve"] > 0
+        # a start that solved nothing would leave the whole right-hand side; the run's
+        # previous solution leaves less, the exact solution none
+        assert 0.0 < r["previous_solution_residual_median"] < 1.0
     S, s = sym[-1]
     sol = PressureSolver("amg", rtol=1e-10, strength_theta=0.1, filtered=True,
                          cg=True).solve_matrix(S, s, 0)
