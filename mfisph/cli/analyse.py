@@ -197,6 +197,22 @@ def _ppe_bench(args):
     return 0
 
 
+def _pressure_noise(args):
+    from mfisph.cli.main import _parse_sets
+    from mfisph.studies.pressure_noise import pressure_noise
+
+    _, s = pressure_noise(args.scene, args.out, args.dx, t_start=args.t_start,
+                          steps=args.steps, turbulence=args.turbulence,
+                          numerics=_parse_sets(args.set))
+    print(f"from t = {args.t_start:g} s, {args.steps} steps to {s['t_end']:.4f} s: pressure "
+          f"change per step {s['rms_dp']:.1f} Pa rms ({100 * s['rms_dp'] / s['rms_p']:.1f} % "
+          f"of the pressure's {s['rms_p']:.0f} Pa); deepest quarter's mean {s['deep_mean_p']:.0f}"
+          f" Pa, jumping {s['deep_mean_jump_std']:.1f} Pa per step (std); the previous "
+          f"solution leaves {s['previous_solution_residual']:.3f} of the PPE's right-hand "
+          f"side; {s['ppe_iterations']:.1f} PPE iterations per step (medians)")
+    return 0
+
+
 def _wallclock(args):
     from mfisph.studies import wallclock
 
@@ -289,6 +305,18 @@ def add_commands(sub):
     ps_.add_argument("--steps", type=int, default=20)
     ps_.add_argument("--repeats", type=int, default=4)
     ps_.set_defaults(handler=_setting_speed)
+    pn = sub.add_parser("pressure-noise",
+                        help="the pressure's change from step to step, and what the PPE's "
+                             "warm start leaves of it")
+    pn.add_argument("scene")
+    pn.add_argument("--out", required=True, help="CSV of one row per recorded step")
+    pn.add_argument("--dx", type=float, required=True)
+    pn.add_argument("--t-start", type=float, default=0.5)
+    pn.add_argument("--steps", type=int, default=20)
+    pn.add_argument("--turbulence", choices=["on", "off"])
+    pn.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="a numerics setting (as for `mfisph run`)")
+    pn.set_defaults(handler=_pressure_noise)
     pw = sub.add_parser("wallclock", help="whole-process wall time of a run, repeated")
     pw.add_argument("scene")
     pw.add_argument("--out", required=True, help="CSV of one row")

@@ -1,0 +1,101 @@
+"""How much the pressure changes from one step to the next (``mfisph pressure-noise``).
+
+The PPE's solution is mostly hydrostatic, which the previous step's pressure already carries,
+so a warm start should leave little to solve; what it leaves, and what the particles feel as
+noise, is the part of the pressure that changes every step. This study runs a scene to
+``t_start`` and then records, step by step, over the fluid particles:
+
+- ``rms_p`` and ``rms_dp``: the root mean square of the pressure and of its change since the
+  last step (Pa);
+- ``deep_mean_p``: the mean pressure of the deepest quarter of the fluid (the particles in the
+  lowest quarter of its extent along gravity), whose jumps show a change of the whole level;
+- ``previous_solution_residual``: ||b - A p_prev|| / ||b|| of the step's PPE with the last
+  solution as its start (1 would mean the start solved nothing), and the step's iterations.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import scipy.sparse as sp
+
+from mfisph.io.tables import write_rows
+
+
+def _deep(ps, gravity):
+    """The fluid particles in the lowest quarter of the fluid's extent along gravity."""
+    nf = ps.nfluid
+    g = np.asarray(gravity, float)
+    down = g / np.linalg.norm(g)
+    depth = ps.x[:nf] * down[0] + ps.y[:nf] * down[1]  # grows downwards
+    lo, hi = depth.min(), depth.max()
+    return depth >= hi - 0.25 * (hi - lo)
+
+
+def pressure_noise(scene_path, out_csv, dx, t_start=0.5, steps=20, turbulence=None,
+                   numerics=None):
+    """Run ``scene_path`` at ``dx`` (with the ``numerics`` overrides, a dict) to ``t_start``
+    (s), then record ``steps`` steps (module docstring) into ``out_csv``, one row per step.
+    Returns (rows, summary): the summary holds the medians over the recorded steps, and the
+    standard deviation of the deep mean pressure's step-to-step jumps."""
+    from mfisph.case.scene import load_scene
+    from mfisph.simulation.model import Model
+
+    if steps < 2:
+        raise ValueError(f"pressure-noise: --steps must be at least 2, got {steps}")
+    if t_start < 0:
+        raise ValueError(f"pressure-noise: --t-start must be >= 0, got {t_start}")
+    scene = load_scene(scene_path).with_run_options(dx=dx, turbulence=turbulence)
+    if numerics:
+        scene = dataclasses.replace(scene, numerics=scene.numerics.replace(**numerics))
+    if not scene.gravity or not np.any(scene.gravity):
+        raise ValueError("pressure-noise: the scene has no gravity, so no depth to sort by")
+    model = Model.from_scene(scene)
+    ps = model.particles
+    nf = ps.nfluid
+    solver = model.solver
+    start_residual = []
+    solve = solver.solve
+
+    def solve_recording(indptr, indices, data, rhs, step=0):
+        guess = solver.guess
+        n = rhs.shape[0]
+        bnorm = float(np.linalg.norm(rhs))
+        if guess is not None and guess.shape[0] == n and bnorm > 0.0:
+            A = sp.csr_matrix((data, indices, indptr), shape=(n, n))
+            start_residual.append(float(np.linalg.norm(rhs - A @ guess)) / bnorm)
+        else:
+            start_residual.append(np.nan)
+        return solve(indptr, indices, data, rhs, step)
+
+    t = 0.0
+    while t < t_start * (1 - 1e-12):
+        dt, _ = model.time_step(t_start - t)
+        model.step(dt)
+        t += dt
+    solver.solve = solve_recording
+    rows, prev = [], ps.p[:nf].copy()
+    try:
+        for _ in range(steps):
+            dt, _ = model.time_step(10.0 * t_start + 10.0)
+            info, _ = model.step(dt)
+            t += dt
+            p = ps.p[:nf]
+            rows.append({"step": model.steps_done, "t": t, "dt": dt,
+                         "rms_p": float(np.sqrt(np.mean(p * p))),
+                         "rms_dp": float(np.sqrt(np.mean((p - prev) ** 2))),
+                         "deep_mean_p": float(np.mean(p[_deep(ps, scene.gravity)])),
+                         "previous_solution_residual": start_residual[-1],
+                         "ppe_iterations": int(info.ppe_iterations)})
+            prev = p.copy()
+    finally:
+        solver.solve = solve
+    write_rows(rows, out_csv, first="step")
+    deep = np.array([r["deep_mean_p"] for r in rows])
+    summary = {k: float(np.nanmedian([r[k] for r in rows]))
+               for k in ("rms_p", "rms_dp", "deep_mean_p", "previous_solution_residual",
+                         "ppe_iterations")}
+    summary["deep_mean_jump_std"] = float(np.std(np.diff(deep)))
+    summary["t_end"] = t
+    return rows, summary
