@@ -8,7 +8,8 @@ Each run writes its trajectory and, beside it, the budget of every step (``mfisp
 size from the frames' energy) and, after it, the sums of the energy change, the viscous and
 SPS work, and the pressure's work split as the budget splits it (``t_old`` against the last
 velocity's divergence, ``t_new``, ``t_walls`` on the solid particles, ``w_p_other`` the part of
-the gradient that is not the divergence's adjoint, the compact PPE's local base), each in J/m
+the gradient that is not the divergence's adjoint, the compact PPE's local base; ``w_update``
+the position update's own term, 0 with the central one), each in J/m
 and as a percentage of the potential energy the run released (from its frames). The plot
 draws the running sums against time, one panel per resolution.
 """
@@ -24,7 +25,8 @@ from mfisph.analysis.measures import energy_budget
 from mfisph.io.tables import write_rows
 from mfisph.io.trajectory import open_run
 
-TERMS = ("energy_change", "w_visc", "t_old", "t_new", "t_walls", "w_p_other", "residual")
+TERMS = ("energy_change", "w_visc", "t_old", "t_new", "t_walls", "w_p_other", "w_update",
+         "residual")
 """The budget's columns summed after the settling, J/m."""
 
 
