@@ -381,7 +381,16 @@ class Numerics:
         times. Closed boxes and the exact projection are unaffected.
     position_update : str
         ``"central"``: r(t+dt) = r + (u + u(t+dt))/2 dt, the paper's eq 9; ``"projected"``:
-        r(t+dt) = r + u(t+dt) dt, the positions whose density the PPE corrected.
+        r(t+dt) = r + u(t+dt) dt, the positions whose density the PPE corrected. Default
+        ``"central"``. Through the whole set of sweeps (``docs/results.md``, The projected
+        position update) ``"projected"`` removes the central update's step-to-step ringing of
+        the pressure level at dx = 0.005 (4.3 against 1.3 % rms change per step over 150
+        steps), runs the lock exchange's front at -7.5 / +1.6 / +2.6 % against -8.2 / -4.3 /
+        +0.8 % at dx = 0.02 / 0.01 / 0.005 and fires the wall guard less often (lock exchanges
+        26 against 64 times, the stress sweep 66 against 109), but damps the standing wave
+        5.4 / 5.2 % per half period against 3.0 / 3.7 % and the seiche 17.8 / 10.3 % against
+        15.3 / 8.5 %, fires the guard 156 against 125 times on the ramp and gains 0.4 % of the
+        released PE after the settling at dx = 0.005 (central: loses 1.9 %).
     density_reinit : float
         With the continuity source, the fraction of the gap between the integrated and the
         summed number density closed each step where the support is full (n_int alone keeps
