@@ -384,7 +384,7 @@ class Numerics:
         r(t+dt) = r + u(t+dt) dt, the positions whose density the PPE corrected. Default
         ``"central"``. Through the whole set of sweeps (``docs/results.md``, The projected
         position update) ``"projected"`` removes the central update's step-to-step ringing of
-        the pressure level at dx = 0.005 (4.3 against 1.3 % rms change per step over 150
+        the pressure level at dx = 0.005 (4.7 against 1.7 % rms change per step over 150
         steps), runs the lock exchange's front at -7.5 / +1.6 / +2.6 % against -8.2 / -4.3 /
         +0.8 % at dx = 0.02 / 0.01 / 0.005 and fires the wall guard less often (lock exchanges
         26 against 64 times, the stress sweep 66 against 109), but damps the standing wave

@@ -209,7 +209,8 @@ def _pressure_noise(args):
           f"of the pressure's {s['rms_p']:.0f} Pa); deepest quarter's mean {s['deep_mean_p']:.0f}"
           f" Pa, jumping {s['deep_mean_jump_std']:.1f} Pa per step (std); the previous "
           f"solution leaves {s['previous_solution_residual']:.3f} of the PPE's right-hand "
-          f"side; {s['ppe_iterations']:.1f} PPE iterations per step (medians)")
+          f"side; {s['ppe_iterations']:.1f} PPE iterations per step (all but the jumps: "
+          f"medians over the steps)")
     return 0
 
 
@@ -310,7 +311,7 @@ def add_commands(sub):
                              "warm start leaves of it")
     pn.add_argument("scene")
     pn.add_argument("--out", required=True, help="CSV of one row per recorded step")
-    pn.add_argument("--dx", type=float, required=True)
+    pn.add_argument("--dx", type=float, default=0.005)
     pn.add_argument("--t-start", type=float, default=0.5)
     pn.add_argument("--steps", type=int, default=20)
     pn.add_argument("--turbulence", choices=["on", "off"])

@@ -774,10 +774,10 @@ class ProjectedUpdate:
         return u1
 
     def move(self, ps, start, dt):
-        x0, y0, _, _ = start
+        x0, y0, u0, v0 = start
         nf = ps.nfluid
-        ps.x[:nf] = x0 + ps.u[:nf] * dt
-        ps.y[:nf] = y0 + ps.v[:nf] * dt
+        ps.x[:nf] = x0 + self.velocity(u0, ps.u[:nf]) * dt
+        ps.y[:nf] = y0 + self.velocity(v0, ps.v[:nf]) * dt
 
 
 class FickianShifting:

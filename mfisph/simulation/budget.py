@@ -11,7 +11,7 @@ another position update, r(t+dt) = r + dt u_r (``position_update = projected``: 
 u(t+dt)), the potential energy changes by the work of gravity on u_r instead of u_m, and the
 difference is the update's own term, ``w_update`` = -dt sum m g . (u_r - u_m) (0 for the central
 update; for the projected one -dt/2 g . (the fluid's momentum change), which telescopes over
-steps of one length to dt/2 g . (the momentum's net change)). Shifting and the wall guard move
+steps of one length to -dt/2 g . (the momentum's net change)). Shifting and the wall guard move
 particles outside that account, so ``residual`` = dE - W_visc - W_p - w_update is 0 to
 round-off only on steps where neither acts. If the gradient were minus the adjoint of the
 source's divergence D, the pressure's work would be dt sum V P D u_m over every particle
@@ -92,9 +92,9 @@ class EnergyBudget:
         um, vm = 0.5 * (u0 + u1), 0.5 * (v0 + v1)
         w_visc = float(np.sum(m * (um * (us - u0 - g[0] * dt) + vm * (vs - v0 - g[1] * dt))))
         w_p = float(np.sum(m * (um * (u1 - us) + vm * (v1 - vs))))
-        move = model.position.velocity
-        w_update = -dt * float(np.sum(m * (g[0] * (move(u0, u1) - um)
-                                           + g[1] * (move(v0, v1) - vm))))
+        transport = model.position.velocity  # the velocity the positions moved with
+        w_update = -dt * float(np.sum(m * (g[0] * (transport(u0, u1) - um)
+                                           + g[1] * (transport(v0, v1) - vm))))
         vp = 0.5 * dt * ps.vol * ps.p
         d_old = self._divergence(ps, nb, geom, u0, v0)
         d_new = self._divergence(ps, nb, geom, u1, v1)

@@ -8,8 +8,8 @@ measured, not assumed:
 - :func:`compute_probe`: every thread evaluates a scalar recurrence over its share of the
   items; no memory is read or written but one value per item, so the time is the cores'
   arithmetic alone (the ceiling of any kernel bound by its arithmetic);
-- :func:`stream_probe`: ``a = a + s b`` over arrays far larger than the caches (the ceiling
-  of a kernel bound by main memory).
+- :func:`stream_probe`: ``a = a + s b`` over two arrays of 64 MB each, several times any
+  last-level cache of the machines here (the ceiling of a kernel bound by main memory).
 
 Both split their work in equal shares whatever the thread count, so with two real cores and
 no shared limit each would take half the time on two threads.
@@ -22,14 +22,14 @@ import time
 import numpy as np
 from numba import njit, prange
 
-COMPUTE_ITEMS = 64
-"""Items of the compute probe (a multiple of any thread count used here: equal shares)."""
+COMPUTE_ITEMS = 840
+"""Items of the compute probe: a multiple of every thread count from 1 to 8 (equal shares)."""
 
-COMPUTE_REPS = 40_000
-"""Recurrence steps per item: ~30 ms on one thread of the project's machine."""
+COMPUTE_REPS = 3_000
+"""Recurrence steps per item (tens of ms per call on one thread)."""
 
-STREAM_LENGTH = 4_000_000
-"""Elements of each stream array (32 MB of float64: above the 32 MB L3 with both arrays)."""
+STREAM_LENGTH = 8_000_000
+"""Elements of each stream array (64 MB of float64)."""
 
 
 @njit(cache=True, parallel=True)

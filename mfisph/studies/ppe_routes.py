@@ -126,9 +126,9 @@ def _sequence(matrices, x_first, solve):
     calls)``. Returns the per-system iterations, calls and residuals, the total time (s) and
     the relative residual the previous solution leaves in each system (the start of every
     route but the extrapolated one), taken outside the timer."""
-    hist, its, calls, res, start, total = [x_first], [], [], [], [], 0.0
+    hist, its, calls, res, start_residual, total = [x_first], [], [], [], [], 0.0
     for k, (A, b) in enumerate(matrices):
-        start.append(_true_residual(A, b, hist[-1]))
+        start_residual.append(_true_residual(A, b, hist[-1]))
         t0 = time.perf_counter()
         x, n_it, r, n_calls = solve(k, A, b, hist)
         total += time.perf_counter() - t0
@@ -136,7 +136,7 @@ def _sequence(matrices, x_first, solve):
         its.append(n_it)
         calls.append(n_calls)
         res.append(r)
-    return its, calls, res, total, start
+    return its, calls, res, total, start_residual
 
 
 def compare(plain, sym, x_first, theta, rtol, maxiter=200, filtered=True, transpose=True):
@@ -150,9 +150,9 @@ def compare(plain, sym, x_first, theta, rtol, maxiter=200, filtered=True, transp
     rows = []
 
     def record(route, matrix, setup, result, note):
-        its, pcalls, res, seconds, start = result
+        its, pcalls, res, seconds, start_residual = result
         rows.append({"route": route, "matrix": matrix, "systems": len(plain),
-                     "previous_solution_residual_median": float(np.median(start)),
+                     "previous_solution_residual_median": float(np.median(start_residual)),
                      "iterations_per_solve": float(np.mean(its)),
                      "preconditioner_calls_per_solve": float(np.mean(pcalls)),
                      "ms_per_solve": 1e3 * seconds / len(plain),

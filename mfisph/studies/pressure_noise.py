@@ -8,9 +8,13 @@ noise, is the part of the pressure that changes every step. This study runs a sc
 - ``rms_p`` and ``rms_dp``: the root mean square of the pressure and of its change since the
   last step (Pa);
 - ``deep_mean_p``: the mean pressure of the deepest quarter of the fluid (the particles in the
-  lowest quarter of its extent along gravity), whose jumps show a change of the whole level;
+  lowest quarter of its extent along gravity when the recording starts, the same particles
+  throughout), whose jumps show a change of the whole level;
 - ``previous_solution_residual``: ||b - A p_prev|| / ||b|| of the step's PPE with the last
   solution as its start (1 would mean the start solved nothing), and the step's iterations.
+
+The steps are the model's own, with the run's time-step rule, but taken in a plain loop: no
+output landings, no checks for lost particles (a run that loses one is not measured here).
 """
 
 from __future__ import annotations
@@ -33,13 +37,20 @@ def _deep(ps, gravity):
     return depth >= hi - 0.25 * (hi - lo)
 
 
+_NO_LANDING = 1e9
+"""Time left to any landing (s) that the recorded steps pass to the step rule: none lands."""
+
+
 def pressure_noise(scene_path, out_csv, dx, t_start=0.5, steps=20, turbulence=None,
                    numerics=None):
-    """Run ``scene_path`` at ``dx`` (with the ``numerics`` overrides, a dict) to ``t_start``
+    """Run ``scene_path`` at ``dx`` (m; with the ``numerics`` overrides, a dict) to ``t_start``
     (s), then record ``steps`` steps (module docstring) into ``out_csv``, one row per step.
-    Returns (rows, summary): the summary holds the medians over the recorded steps, and the
-    standard deviation of the deep mean pressure's step-to-step jumps."""
+    Returns (rows, summary): the summary holds the medians over the recorded steps (Pa, and
+    the residual and iterations) and ``deep_mean_jump_std``, the standard deviation of the
+    deep mean pressure's step-to-step jumps (Pa). The compact projection only: the exact one
+    has no warm-started solve to measure."""
     from mfisph.case.scene import load_scene
+    from mfisph.ppe.pressure import PressureSolver
     from mfisph.simulation.model import Model
 
     if steps < 2:
@@ -55,6 +66,9 @@ def pressure_noise(scene_path, out_csv, dx, t_start=0.5, steps=20, turbulence=No
     ps = model.particles
     nf = ps.nfluid
     solver = model.solver
+    if not isinstance(solver, PressureSolver):
+        raise ValueError("pressure-noise: needs the compact projection (projection = compact); "
+                         "the exact one has no warm-started solve")
     start_residual = []
     solve = solver.solve
 
@@ -76,26 +90,27 @@ def pressure_noise(scene_path, out_csv, dx, t_start=0.5, steps=20, turbulence=No
         t += dt
     solver.solve = solve_recording
     rows, prev = [], ps.p[:nf].copy()
+    deep = _deep(ps, scene.gravity)
     try:
         for _ in range(steps):
-            dt, _ = model.time_step(10.0 * t_start + 10.0)
+            dt, _ = model.time_step(_NO_LANDING)
             info, _ = model.step(dt)
             t += dt
             p = ps.p[:nf]
             rows.append({"step": model.steps_done, "t": t, "dt": dt,
                          "rms_p": float(np.sqrt(np.mean(p * p))),
                          "rms_dp": float(np.sqrt(np.mean((p - prev) ** 2))),
-                         "deep_mean_p": float(np.mean(p[_deep(ps, scene.gravity)])),
+                         "deep_mean_p": float(np.mean(p[deep])),
                          "previous_solution_residual": start_residual[-1],
                          "ppe_iterations": int(info.ppe_iterations)})
             prev = p.copy()
     finally:
-        solver.solve = solve
+        del solver.solve  # the class's method again
     write_rows(rows, out_csv, first="step")
-    deep = np.array([r["deep_mean_p"] for r in rows])
+    level = np.array([r["deep_mean_p"] for r in rows])
     summary = {k: float(np.nanmedian([r[k] for r in rows]))
                for k in ("rms_p", "rms_dp", "deep_mean_p", "previous_solution_residual",
                          "ppe_iterations")}
-    summary["deep_mean_jump_std"] = float(np.std(np.diff(deep)))
+    summary["deep_mean_jump_std"] = float(np.std(np.diff(level)))
     summary["t_end"] = t
     return rows, summary

@@ -20,8 +20,8 @@ def test_still_water_keeps_its_hydrostatic_level_from_step_to_step(tmp_path):
     assert s["deep_mean_p"] == pytest.approx(expected, rel=0.03)
     # nothing moves, so the pressure hardly changes, and the last solution nearly solves
     # the next system
-    assert s["rms_dp"] < 0.02 * s["rms_p"]
-    assert 0.0 < s["previous_solution_residual"] < 0.5
+    assert s["rms_dp"] < 0.01 * s["rms_p"]
+    assert 0.0 < s["previous_solution_residual"] < 0.2
     with open(tmp_path / "n.csv") as fh:
         assert len(list(csv.DictReader(fh))) == 5
 
@@ -29,3 +29,9 @@ def test_still_water_keeps_its_hydrostatic_level_from_step_to_step(tmp_path):
 def test_too_few_steps_is_an_error(tmp_path):
     with pytest.raises(ValueError, match="at least 2"):
         pressure_noise(SCENES / "still_tank.yaml", tmp_path / "n.csv", 0.02, steps=1)
+
+
+def test_the_exact_projection_is_refused_in_one_line(tmp_path):
+    with pytest.raises(ValueError, match="compact projection"):
+        pressure_noise(SCENES / "still_tank.yaml", tmp_path / "n.csv", 0.04, t_start=0.0,
+                       steps=2, numerics={"projection": "exact"})
