@@ -175,6 +175,20 @@ class Scene:
         x0, y0, x1, y1 = self.tank_bounds()
         return x0, y0, x1, y1 + self.domain_top_margin
 
+    def with_numerics(self, prefix: str = "--set ", **changes) -> Scene:
+        """A copy with the numerical settings ``changes`` (names of
+        :class:`~mfisph.defaults.Numerics`) applied and checked as a scene's own are;
+        ``prefix`` names their source in an error."""
+        import dataclasses
+
+        if not changes:
+            return self
+        num = self.numerics.replace(**changes)
+        check_numerics(num, prefix)
+        new = dataclasses.replace(self, numerics=num)
+        check_numerics_fit(new, prefix)
+        return new
+
     def with_run_options(self, dx=None, turbulence=None, t_end=None,
                          output_interval=None) -> Scene:
         """A copy with command-line overrides applied and re-checked."""

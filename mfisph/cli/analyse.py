@@ -198,12 +198,12 @@ def _ppe_bench(args):
 
 
 def _pressure_noise(args):
-    from mfisph.cli.main import _parse_sets
+    from mfisph.cli.main import parse_sets
     from mfisph.studies.pressure_noise import pressure_noise
 
     _, s = pressure_noise(args.scene, args.out, args.dx, t_start=args.t_start,
                           steps=args.steps, turbulence=args.turbulence,
-                          numerics=_parse_sets(args.set))
+                          numerics=parse_sets(args.set))
     print(f"from t = {args.t_start:g} s, {args.steps} steps to {s['t_end']:.4f} s: pressure "
           f"change per step {s['rms_dp']:.1f} Pa rms ({100 * s['rms_dp'] / s['rms_p']:.1f} % "
           f"of the pressure's {s['rms_p']:.0f} Pa); deepest quarter's mean {s['deep_mean_p']:.0f}"

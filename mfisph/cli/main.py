@@ -49,7 +49,9 @@ def _add_run(sub):
 _BOOLS = {"true": True, "yes": True, "1": True, "false": False, "no": False, "0": False}
 
 
-def _parse_sets(items):
+def parse_sets(items):
+    """``--set KEY=VALUE`` items as a dict of typed :class:`~mfisph.defaults.Numerics` changes
+    (one clear error for an unknown key or a value of the wrong type)."""
     from mfisph.defaults import Numerics
 
     known = {f: type(getattr(Numerics(), f)) for f in Numerics.__dataclass_fields__}
@@ -94,14 +96,7 @@ def cmd_run(args):
             fluids[name] = Fluid(name, _positive(val, f"--density {name}"),
                                  fluids[name].viscosity)
         scene = dataclasses.replace(scene, fluids=tuple(fluids[f.name] for f in scene.fluids))
-    sets = _parse_sets(args.set)
-    if sets:
-        from mfisph.case.scene import check_numerics, check_numerics_fit
-
-        num = scene.numerics.replace(**sets)
-        check_numerics(num, "--set ")
-        scene = dataclasses.replace(scene, numerics=num)
-        check_numerics_fit(scene, "--set ")
+    scene = scene.with_numerics(**parse_sets(args.set))
     progress = None if args.progress == "auto" else args.progress == "on"
     try:
         res = run(scene, args.out, progress=progress, checkpoint_every=args.checkpoint_every,

@@ -364,7 +364,6 @@ def setting_speed(scene_path, out_csv, setting, dx=0.005, t_start=1.0, steps=20,
     what a setting changes. The models part at round-off after the first block, so this
     times the settings on the same flow, not on the same particles. Writes one row per value
     (medians, ms per step and per phase, PPE iterations per step); returns the rows."""
-    import dataclasses
 
     from threadpoolctl import threadpool_limits
 
@@ -379,8 +378,7 @@ def setting_speed(scene_path, out_csv, setting, dx=0.005, t_start=1.0, steps=20,
     scene = load_scene(scene_path).with_run_options(dx=dx, turbulence=turbulence)
 
     def model_with(value):
-        return Model.from_scene(dataclasses.replace(
-            scene, numerics=scene.numerics.replace(**{setting: value})))
+        return Model.from_scene(scene.with_numerics(**{setting: value}))
 
     with threadpool_limits(limits=1, user_api="blas"):  # as simulation.run does
         base = Model.from_scene(scene)

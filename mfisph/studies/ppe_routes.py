@@ -42,7 +42,6 @@ def capture(scene_path, dx, t_capture, n_systems, turbulence="on", numerics=None
     a list of dicts with the CSR system as assembled, the same step's symmetric form
     (``ppe_system = symmetric``'s assembly of the same pairs, flags and source) and the
     solver's warm start. Returns (systems, model)."""
-    import dataclasses
 
     from mfisph.case.scene import load_scene
     from mfisph.ppe.pressure import assemble as assemble_rows
@@ -50,8 +49,7 @@ def capture(scene_path, dx, t_capture, n_systems, turbulence="on", numerics=None
     from mfisph.simulation.model import Model
 
     scene = load_scene(scene_path).with_run_options(dx=dx, turbulence=turbulence)
-    if numerics:
-        scene = dataclasses.replace(scene, numerics=scene.numerics.replace(**numerics))
+    scene = scene.with_numerics(**(numerics or {}))
     model = Model.from_scene(scene)
     systems = []
     t = [0.0]

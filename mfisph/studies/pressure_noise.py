@@ -19,8 +19,6 @@ output landings, no checks for lost particles (a run that loses one is not measu
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 import scipy.sparse as sp
 
@@ -58,8 +56,7 @@ def pressure_noise(scene_path, out_csv, dx, t_start=0.5, steps=20, turbulence=No
     if t_start < 0:
         raise ValueError(f"pressure-noise: --t-start must be >= 0, got {t_start}")
     scene = load_scene(scene_path).with_run_options(dx=dx, turbulence=turbulence)
-    if numerics:
-        scene = dataclasses.replace(scene, numerics=scene.numerics.replace(**numerics))
+    scene = scene.with_numerics(**(numerics or {}))
     if not scene.gravity or not np.any(scene.gravity):
         raise ValueError("pressure-noise: the scene has no gravity, so no depth to sort by")
     model = Model.from_scene(scene)

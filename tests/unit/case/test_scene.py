@@ -168,3 +168,22 @@ def test_the_exact_projection_is_refused_in_a_closed_box():
     open_tank = copy.deepcopy(LOCK)
     open_tank.setdefault("numerics", {})["projection"] = "exact"
     assert scene_from_dict(open_tank).numerics.projection == "exact"
+
+
+def test_numerics_overrides_are_checked_as_a_scenes_own():
+    """Every study and `mfisph run` apply --set through Scene.with_numerics: a value outside
+    the choices, a non-positive step factor and an exact projection in a closed box are each
+    one SceneError naming the key; valid changes land and nothing else moves."""
+    sc = load_scene(SCENES / "lock_exchange.yaml")
+    new = sc.with_numerics(position_update="projected", cfl=0.2)
+    assert new.numerics.position_update == "projected" and new.numerics.cfl == 0.2
+    assert new.numerics.replace(position_update=sc.numerics.position_update,
+                                cfl=sc.numerics.cfl) == sc.numerics
+    assert sc.with_numerics() is sc
+    with pytest.raises(SceneError, match="--set position_update: 'sideways'"):
+        sc.with_numerics(position_update="sideways")
+    with pytest.raises(SceneError, match="--set cfl"):
+        sc.with_numerics(cfl=-0.1)
+    lid = load_scene(SCENES / "lock_exchange_lid.yaml")
+    with pytest.raises(SceneError, match="needs a free surface"):
+        lid.with_numerics(projection="exact")
